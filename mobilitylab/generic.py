@@ -1,0 +1,266 @@
+"""Generic mobility: Grübler's count done right, with rigid subsystems found exactly.
+
+Wittenburg warns (Sect. 4.1) that (4.1) and (4.2) give the true degree of
+freedom only if no subsystem has ``F <= 0``; every such subsystem must first be
+counted as one rigid body.  For generic geometry this rule has an exact,
+fast form.  Replace every joint of freedom ``f`` by ``D - f`` independent bars
+(constraints) between its two bodies.  By Tay's theorem :cite:`tay1984` a set
+of bars is independent for generic geometry exactly when every subset of
+``k`` bodies carries at most ``D (k - 1)`` of them; these sets are the
+independent sets of the union of ``D`` graphic matroids.  The ``(D, D)``
+pebble game of Lee and Streinu :cite:`lee2008pebble` finds a maximal
+independent set (its size is the generic rank ``r``) and the *rigid
+components*: maximal sets of bodies that the bars hold together rigidly.  Then
+
+.. math::  F_\\text{generic} = D\\,(n - 1) - r .
+
+Contracting each rigid component to one body and applying Grübler's formula to
+what remains gives the same number (:func:`contract_rigid_subsystems`): this is
+the book's subsystem rule.
+
+The game runs in ``O(n m)`` time in the worst case and far faster in
+practice, because a bar whose bodies already lie in one rigid component is
+rejected at once.
+
+Examples
+--------
+>>> from mobilitylab.catalogue import build
+>>> g = generic_mobility(build("two systems sharing the fixed body"))
+>>> g.mobility, g.redundant
+(1, 1)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .model import Mechanism
+
+
+@dataclass
+class GenericResult:
+    """Result of :func:`generic_mobility`.
+
+    Attributes
+    ----------
+    mobility
+        Generic degree of freedom ``D (n - 1) - rank``.
+    rank
+        Number of independent constraints (generic rank).
+    constraints
+        Total number of nominal constraints ``sum(D - f_i)``.
+    redundant
+        ``constraints - rank``: constraints that are dependent for every
+        geometry (the generic part of the defect).
+    rigid_subsystems
+        Rigid components with two or more bodies, as lists of body names (the
+        component with the fixed body first, if it has one).
+    immobile
+        Bodies that cannot move relative to the fixed body (the fixed body's
+        rigid component, the fixed body itself included).
+    """
+
+    mobility: int
+    rank: int
+    constraints: int
+    redundant: int
+    rigid_subsystems: list[list[str]] = field(default_factory=list)
+    immobile: list[str] = field(default_factory=list)
+
+
+class PebbleGame:
+    """The ``(k, k)`` pebble game with component detection (Lee and Streinu).
+
+    Vertices are ``0 .. n-1``; every vertex starts with ``k`` pebbles.  Use
+    :meth:`add_edge`; it returns True if the edge is independent of those
+    accepted before.
+
+    >>> game = PebbleGame(3, k=3)      # planar: a triangle of bars is rigid
+    >>> [game.add_edge(0, 1) for _ in range(2)] + [game.add_edge(1, 2) for _ in range(2)]
+    [True, True, True, True]
+    >>> [game.add_edge(2, 0) for _ in range(2)]
+    [True, True]
+    >>> game.add_edge(0, 2), game.components()
+    (False, [[0, 1, 2]])
+    """
+
+    def __init__(self, n: int, k: int) -> None:
+        self.n = n
+        self.k = k
+        self.pebbles = [k] * n
+        self.out: list[list[int]] = [[] for _ in range(n)]
+        self.inn: list[list[int]] = [[] for _ in range(n)]
+        self.comp = list(range(n))          # component label: representative vertex
+        self.members: dict[int, list[int]] = {v: [v] for v in range(n)}
+        self.accepted = 0
+
+    # -- pebble moves -------------------------------------------------------
+    def _find_pebble(self, x: int, locked: int) -> bool:
+        """Bring one free pebble to ``x`` along a directed path (never taking ``locked``'s)."""
+        out, inn, peb = self.out, self.inn, self.pebbles
+        seen = {x, locked}
+        parent: dict[int, int] = {}
+        stack = [x]
+        while stack:
+            y = stack.pop()
+            for z in out[y]:
+                if z in seen:
+                    continue
+                seen.add(z)
+                parent[z] = y
+                if peb[z] > 0:
+                    # reverse the path x -> ... -> z
+                    peb[z] -= 1
+                    w = z
+                    while w != x:
+                        p = parent[w]
+                        out[p].remove(w)
+                        inn[w].remove(p)
+                        out[w].append(p)
+                        inn[p].append(w)
+                        w = p
+                    peb[x] += 1
+                    return True
+                stack.append(z)
+        return False
+
+    def add_edge(self, u: int, v: int) -> bool:
+        """Try to insert the edge ``u v``; True if accepted (independent)."""
+        if u == v:
+            return False
+        if self.comp[u] == self.comp[v]:
+            return False
+        k, peb = self.k, self.pebbles
+        while peb[u] < k:
+            if not self._find_pebble(u, v):
+                break
+        while peb[u] + peb[v] < k + 1:
+            if not self._find_pebble(v, u):
+                return False
+        if peb[u] == 0:  # pragma: no cover - impossible: u has k >= 1 pebbles or v has k + 1
+            u, v = v, u
+        peb[u] -= 1
+        self.out[u].append(v)
+        self.inn[v].append(u)
+        self.accepted += 1
+        if peb[u] + peb[v] == k:
+            self._detect_component(u, v)
+        return True
+
+    def _detect_component(self, u: int, v: int) -> None:
+        out, peb = self.out, self.pebbles
+        reach = {u, v}
+        stack = [u, v]
+        while stack:
+            y = stack.pop()
+            for z in out[y]:
+                if z not in reach:
+                    if peb[z] > 0:
+                        return          # a free pebble outside u, v: no new component
+                    reach.add(z)
+                    stack.append(z)
+        # reach is closed under out-edges and holds exactly k pebbles: it is tight.
+        # Grow it by vertices without free pebbles whose out-edges all stay inside.
+        inn = self.inn
+        queue = list(reach)
+        while queue:
+            z = queue.pop()
+            for y in inn[z]:
+                if y in reach or peb[y] > 0:
+                    continue
+                if all(w in reach for w in out[y]):
+                    reach.add(y)
+                    queue.append(y)
+        self._merge(reach)
+
+    def _merge(self, vertices: set[int]) -> None:
+        labels = {self.comp[x] for x in vertices}
+        new = min(labels)
+        group: list[int] = []
+        for lab in labels:
+            group.extend(self.members.pop(lab))
+        for x in group:
+            self.comp[x] = new
+        self.members[new] = group
+
+    def components(self) -> list[list[int]]:
+        """Rigid components with two or more vertices (sorted vertex lists)."""
+        return sorted(sorted(g) for g in self.members.values() if len(g) > 1)
+
+
+def generic_mobility(mechanism: Mechanism) -> GenericResult:
+    """Generic degree of freedom with rigid subsystems counted as one body.
+
+    Parameters
+    ----------
+    mechanism
+        Any mechanism; its geometry is ignored.
+
+    Returns
+    -------
+    GenericResult
+    """
+    D = mechanism.D
+    n = mechanism.n
+    game = PebbleGame(n, D)
+    idx = mechanism.index
+    total = 0
+    for p in mechanism.pairs:
+        c = max(p.constraints, 0)
+        total += c
+        a, b = idx(p.a), idx(p.b)
+        for _ in range(c):
+            if not game.add_edge(a, b):
+                break       # the remaining copies of a rejected bar are dependent too
+    rank = game.accepted
+    comps = [[mechanism.bodies[v] for v in g] for g in game.components()]
+    ground = mechanism.ground
+    comps.sort(key=lambda g: (ground not in g, mechanism.index(g[0])))
+    immobile = next((g for g in comps if ground in g), [ground])
+    return GenericResult(mobility=D * (n - 1) - rank, rank=rank, constraints=total,
+                         redundant=total - rank, rigid_subsystems=comps, immobile=list(immobile))
+
+
+@dataclass
+class ContractedCount:
+    """Grübler's count after every rigid subsystem is merged into one body."""
+
+    n: int
+    m: int
+    sum_f: int
+    mobility: int
+    merged: list[list[str]]
+
+
+def contract_rigid_subsystems(mechanism: Mechanism) -> ContractedCount:
+    """Apply the book's subsystem rule: merge rigid subsystems, then count.
+
+    Joints inside a rigid subsystem disappear; joints between two subsystems
+    remain.  Several joints that end up between the same two merged bodies are
+    counted with their combined constraints, capped at ``D`` (a rigid
+    connection).  The resulting Grübler count equals the generic mobility.
+
+    >>> from mobilitylab.catalogue import build
+    >>> c = contract_rigid_subsystems(build("two systems sharing the fixed body"))
+    >>> c.n, c.m, c.mobility
+    (4, 4, 1)
+    """
+    g = generic_mobility(mechanism)
+    label = {b: b for b in mechanism.bodies}
+    for comp in g.rigid_subsystems:
+        head = mechanism.ground if mechanism.ground in comp else comp[0]
+        for b in comp:
+            label[b] = head
+    D = mechanism.D
+    between: dict[frozenset, int] = {}
+    for p in mechanism.pairs:
+        a, b = label[p.a], label[p.b]
+        if a == b:
+            continue
+        key = frozenset((a, b))
+        between[key] = min(D, between.get(key, 0) + max(p.constraints, 0))
+    n = len(set(label.values()))
+    m = len(between)
+    sum_f = sum(D - c for c in between.values())
+    return ContractedCount(n=n, m=m, sum_f=sum_f, mobility=D * (n - 1 - m) + sum_f,
+                           merged=g.rigid_subsystems)

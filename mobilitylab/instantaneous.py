@@ -1,0 +1,362 @@
+"""Instantaneous (first-order) mobility from the rank of the loop closure equations.
+
+Every joint contributes its freedom twists (:mod:`mobilitylab.model`).  A
+spanning tree of the joint graph, grown from the fixed body, leaves one chord
+per independent loop; around loop ``l`` the relative twists must add up to
+zero,
+
+.. math::  \\sum_{j \\in \\text{loop } l} \\pm S_j\\,\\dot q_j = 0
+           \\qquad (D \\text{ rows per loop}).
+
+With ``A`` the ``D L x sum(f)`` matrix of these equations, the instantaneous
+degree of freedom is ``F = sum(f) - rank(A)`` and the defect of (4.1)/(4.2) is
+``d = F - F_Grübler = D L - rank(A)``: the number of loop rows that depend on
+the others.  The left null space of ``A`` holds the *self-stresses*: wrenches
+that the joints can carry with no load applied.
+
+Rank decisions (:func:`numerical_rank`)
+---------------------------------------
+Translational twist components are divided by the mechanism's length scale
+(:meth:`~mobilitylab.model.Mechanism.length_scale`), so that rotation and
+translation rows are of comparable size and scaling the whole mechanism does
+not change any decision.  A singular value counts as zero when it is at most
+``rtol * s_max`` with ``rtol = 1e-9`` by default (:data:`DEFAULT_RTOL`).
+Geometry given to about six significant digits, such as hand-typed
+coordinates, therefore still shows its exact dependencies; pass a larger
+``rtol`` for measured, noisy geometry.
+
+Examples
+--------
+>>> from mobilitylab.catalogue import build
+>>> r = instantaneous_mobility(build("planar four-bar as spatial"))
+>>> r.mobility, r.defect, r.dependent_rows
+(1, 3, ['loop 1 (closed by joint #3): wx', 'loop 1 (closed by joint #3): wy', 'loop 1 (closed by joint #3): vz'])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from .errors import MechanismError
+from .grubler import grubler_of
+from .model import Mechanism
+
+DEFAULT_RTOL = 1e-9
+"""Relative tolerance on singular values for every rank decision."""
+
+SELF_STRESS_MAX_ROWS = 1500
+"""Above this many loop rows the self-stresses are not computed unless asked for."""
+
+COMPONENTS = {
+    "spatial": ["wx", "wy", "wz", "vx", "vy", "vz"],
+    "planar": ["w", "vx", "vy"],
+    "spherical": ["wx", "wy", "wz"],
+}
+
+
+def numerical_rank(M: np.ndarray, rtol: float = DEFAULT_RTOL) -> int:
+    """Rank of ``M``: singular values above ``rtol * s_max`` count.
+
+    >>> numerical_rank(np.array([[1.0, 2.0], [2.0, 4.0 + 1e-13]]))
+    1
+    >>> numerical_rank(np.zeros((3, 2)))
+    0
+    """
+    M = np.asarray(M, float)
+    if M.size == 0:
+        return 0
+    s = np.linalg.svd(M, compute_uv=False)
+    if s[0] == 0.0:
+        return 0
+    return int(np.sum(s > rtol * s[0]))
+
+
+def scale_vector(mechanism: Mechanism) -> np.ndarray:
+    """Factors that make twist components dimensionless: 1 for rotations, 1/L for translations."""
+    L = mechanism.length_scale()
+    if mechanism.motion == "spatial":
+        return np.array([1, 1, 1, 1 / L, 1 / L, 1 / L])
+    if mechanism.motion == "planar":
+        return np.array([1, 1 / L, 1 / L])
+    return np.ones(3)
+
+
+@dataclass
+class LoopSystem:
+    """The loop closure matrix and what its rows and columns mean.
+
+    Attributes
+    ----------
+    A
+        Scaled loop matrix, shape ``(D * loops, sum_f)``.
+    row_names
+        ``'loop 2 (closed by joint 'X' (#5)): wz'`` for every row.
+    columns
+        For every column the index into ``mechanism.pairs`` and the twist number.
+    incidence
+        ``(loops, m)`` matrix of signs ``C[l, j]``: joint ``j`` enters loop ``l``
+        with twist ``C[l, j] * S_j``.
+    scale
+        The row scaling used (see :func:`scale_vector`).
+    """
+
+    A: np.ndarray
+    row_names: list[str]
+    columns: list[tuple[int, int]]
+    incidence: np.ndarray
+    scale: np.ndarray
+    tree: list[int]
+    chords: list[int]
+    parent: dict
+
+
+def loop_system(mechanism: Mechanism) -> LoopSystem:
+    """Build the loop closure equations over a cycle basis (one loop per chord)."""
+    if not mechanism.has_geometry:
+        missing = [p.label for p in mechanism.pairs if p.twists is None]
+        raise MechanismError(f"the rank analysis needs the geometry of every joint; "
+                             f"{missing[0]} has none")
+    D = mechanism.D
+    tree, chords, parent = mechanism.spanning_tree()
+    pairs = mechanism.pairs
+    # orientation of tree joints: +1 if the joint's twist is child-relative-to-parent
+    sign = {}
+    child_of = {}
+    for body, (par, k) in parent.items():
+        if k is None:
+            continue
+        p = pairs[k]
+        sign[k] = 1.0 if p.b == body else -1.0
+        child_of[k] = body
+    C = np.zeros((len(chords), len(pairs)))
+
+    def path(body: str) -> list[int]:
+        ks = []
+        while True:
+            par, k = parent[body]
+            if k is None:
+                return ks
+            ks.append(k)
+            body = par
+
+    for l, c in enumerate(chords):
+        pc = pairs[c]
+        for k in path(pc.b):
+            C[l, k] += sign[k]
+        for k in path(pc.a):
+            C[l, k] -= sign[k]
+        C[l, c] = -1.0
+    columns: list[tuple[int, int]] = []
+    col_start = []
+    for k, p in enumerate(pairs):
+        col_start.append(len(columns))
+        columns.extend((k, t) for t in range(p.twists.shape[0]))
+    scale = scale_vector(mechanism)
+    A = np.zeros((D * len(chords), len(columns)))
+    for l in range(len(chords)):
+        for k in np.nonzero(C[l])[0]:
+            S = pairs[k].twists * scale       # (f, D)
+            c0 = col_start[k]
+            A[D * l:D * (l + 1), c0:c0 + S.shape[0]] += C[l, k] * S.T
+    comp = COMPONENTS[mechanism.motion]
+    names = [f"loop {l + 1} (closed by {pairs[c].label}): {comp[r]}"
+             for l, c in enumerate(chords) for r in range(D)]
+    return LoopSystem(A=A, row_names=names, columns=columns, incidence=C, scale=scale,
+                      tree=tree, chords=chords, parent=parent)
+
+
+@dataclass
+class InstantaneousResult:
+    """Result of :func:`instantaneous_mobility`.
+
+    Attributes
+    ----------
+    mobility
+        Instantaneous degree of freedom ``sum_f - rank`` (idle freedoms included).
+    defect
+        ``d = mobility - grubler``: dependent constraints at this geometry.
+    grubler
+        Grübler's count (4.1)/(4.2) with ``d = 0``.
+    rank, rows, sum_f
+        Rank of the loop matrix, its number of rows ``D * loops`` and columns
+        (the joint freedoms at this geometry; for ``lines`` joints this may
+        exceed the nominal freedom).
+    dependent_rows
+        Names of ``rows - rank`` loop rows that depend on the others (one valid
+        choice, by column-pivoted QR).
+    self_stresses
+        One entry per independent self-stress: for every joint (by label) the
+        wrench ``(force, moment about the origin)`` it carries, scaled so the
+        largest force component is 1.  Empty when there is none; ``None`` when
+        not computed (very large systems).
+    idle, idle_bodies
+        Freedoms in which one body held by two or more joints, or a chain of
+        two-joint bodies, moves as one rigid piece while every other body
+        stands still (a rod spinning between two balls); in total, and per
+        group of bodies (keys like ``'rod1'`` or ``'cylinder1 + piston1'``).
+    motions
+        Basis (columns) of the joint rates allowed at first order.
+    rtol
+        Tolerance used for the rank decisions.
+    """
+
+    mobility: int
+    defect: int
+    grubler: int
+    rank: int
+    rows: int
+    sum_f: int
+    dependent_rows: list[str]
+    self_stresses: list[dict[str, np.ndarray]] | None
+    idle: int
+    idle_bodies: dict[str, int]
+    motions: np.ndarray
+    rtol: float
+    singular_values: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    system: LoopSystem | None = field(repr=False, default=None)
+
+
+def _intersection_basis(spans: list[np.ndarray], D: int, rtol: float) -> np.ndarray:
+    """Orthonormal basis (rows) of the intersection of the row spaces of ``spans``."""
+    blocks = []
+    for S in spans:
+        Q, _ = np.linalg.qr(S.T)
+        blocks.append(np.eye(D) - Q @ Q.T)       # projector onto the complement of the span
+    M = np.vstack(blocks)
+    _, s, vt = np.linalg.svd(M)
+    rank = int(np.sum(s > rtol * max(s[0], 1.0))) if s.size else 0
+    return vt[rank:]
+
+
+def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]],
+          rtol: float) -> tuple[int, dict[str, int]]:
+    """Idle freedoms: a body, or a chain of two-joint bodies, moving alone as one rigid piece.
+
+    Candidates are every body held by two or more joints and every run of
+    consecutive bodies that have exactly two joints each (the cylinder and piston
+    of a telescopic leg).  A candidate group can move on its own, rigidly,
+    with everything else standing still, with the twists common to the joints
+    that tie it to the rest.  The idle count is the rank of all these motions in
+    joint-rate space, so a motion found twice is counted once.
+    """
+    D = mechanism.D
+    pairs = mechanism.pairs
+    incident: dict[str, list[int]] = {b: [] for b in mechanism.bodies}
+    for k, p in enumerate(pairs):
+        incident[p.a].append(k)
+        incident[p.b].append(k)
+    ground = mechanism.ground
+    groups: list[tuple[str, ...]] = [(b,) for b, ks in incident.items() if b != ground and len(ks) >= 2]
+    # runs of two-joint bodies: paths in the graph restricted to them
+    two = {b for b, ks in incident.items() if b != ground and len(ks) == 2}
+    nbrs = {b: [pairs[k].b if pairs[k].a == b else pairs[k].a for k in incident[b]] for b in two}
+    nbrs = {b: [c for c in cs if c in two] for b, cs in nbrs.items()}
+    seen: set[str] = set()
+    for start in sorted(two, key=mechanism.index):
+        if start in seen or len(nbrs[start]) == 2:
+            continue
+        run, prev, cur = [], None, start
+        while cur is not None and cur not in seen:
+            seen.add(cur)
+            run.append(cur)
+            nxt = [c for c in nbrs[cur] if c != prev and c not in seen]
+            prev, cur = cur, (nxt[0] if nxt else None)
+        for i in range(len(run)):
+            for j in range(i + 2, min(len(run), i + 8) + 1):
+                groups.append(tuple(run[i:j]))
+    col_of: dict[int, list[int]] = {}
+    for c, (k, _) in enumerate(columns):
+        col_of.setdefault(k, []).append(c)
+    vectors = []
+    per_group: dict[str, int] = {}
+    for group in groups:
+        members = set(group)
+        ends = [k for b in group for k in incident[b]
+                if not (pairs[k].a in members and pairs[k].b in members)]
+        if not ends:
+            continue
+        basis = _intersection_basis([pairs[k].twists * scale for k in ends], D, rtol)
+        if basis.shape[0] == 0:
+            continue
+        for t in basis:
+            q = np.zeros(len(columns))
+            for k in ends:
+                S = (pairs[k].twists * scale).T                 # (D, f)
+                rel = t if pairs[k].b in members else -t        # twist of b relative to a
+                q[col_of[k]] = np.linalg.lstsq(S, rel, rcond=None)[0]
+            vectors.append(q)
+        per_group[" + ".join(group)] = basis.shape[0]
+    if not vectors:
+        return 0, {}
+    total = numerical_rank(np.array(vectors), rtol)
+    return total, per_group
+
+
+def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
+                           self_stress: bool | None = None) -> InstantaneousResult:
+    """Rank-based mobility at the given geometry.
+
+    Parameters
+    ----------
+    mechanism
+        A mechanism with the geometry of every joint.
+    rtol
+        Relative singular-value tolerance (see the module notes).
+    self_stress
+        Compute the self-stresses (left null space).  Default: only when the
+        loop matrix has at most :data:`SELF_STRESS_MAX_ROWS` rows.
+
+    Returns
+    -------
+    InstantaneousResult
+    """
+    system = loop_system(mechanism)
+    A = system.A
+    rows, cols = A.shape
+    grub = grubler_of(mechanism)
+    if self_stress is None:
+        self_stress = rows <= SELF_STRESS_MAX_ROWS
+    if rows == 0:
+        s = np.zeros(0)
+        rank = 0
+        motions = np.eye(cols)
+        U = np.zeros((0, 0))
+    else:
+        U, s, Vt = np.linalg.svd(A, full_matrices=bool(self_stress) or rows < cols)
+        rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
+        motions = Vt[rank:].T
+    mobility = cols - rank
+    dependent: list[str] = []
+    if rows > rank:
+        _, _, piv = scipy.linalg.qr(A.T, mode="economic", pivoting=True)
+        dependent = [system.row_names[i] for i in sorted(piv[rank:])]
+    stresses: list[dict[str, np.ndarray]] | None = None
+    if self_stress:
+        stresses = []
+        D = mechanism.D
+        for y in (U[:, rank:].T if rows else []):
+            yl = y.reshape(len(system.chords), D) * system.scale    # physical pairing with twists
+            wrench_rows = system.incidence.T @ yl                     # (m, D) per joint
+            entry = {}
+            for k, p in enumerate(mechanism.pairs):
+                w = wrench_rows[k]
+                if mechanism.motion == "spatial":
+                    wrench = np.concatenate([w[3:], w[:3]])           # (force, moment)
+                elif mechanism.motion == "planar":
+                    wrench = np.array([w[1], w[2], w[0]])             # (fx, fy, moment)
+                else:
+                    wrench = w.copy()                                 # moment about the centre
+                entry[p.label] = wrench
+            big = max((np.max(np.abs(v)) for v in entry.values()), default=0.0)
+            if big > 0:
+                entry = {k: v / big for k, v in entry.items()}
+            stresses.append(entry)
+    idle, idle_bodies = _idle(mechanism, system.scale, system.columns, rtol)
+    return InstantaneousResult(mobility=mobility, defect=mobility - grub, grubler=grub, rank=rank,
+                               rows=rows, sum_f=cols, dependent_rows=dependent,
+                               self_stresses=stresses, idle=idle,
+                               idle_bodies=idle_bodies, motions=motions, rtol=rtol,
+                               singular_values=s, system=system)
