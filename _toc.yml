@@ -1,0 +1,10 @@
+# Table of contents (Jupyter Book 1, jb-book format).
+# To add a chapter, insert ONE line `- file: book/<name>` (no extension) in the
+# chapter block below, in the order of the book; keep api and bibliography last.
+format: jb-book
+root: book/intro
+chapters:
+# --- chapters ---
+# --- back matter (keep last) ---
+- file: book/api
+- file: book/bibliography
