@@ -6,7 +6,7 @@ share one source.  The recorded values are the *claims* to be checked; nothing
 here computes them.
 
 >>> 'planar four-bar' in CATALOGUE
-['Stephenson six-bar', 'Stewart platform (SPS legs)', 'Stewart platform (UPS legs)']
+True
 >>> build("planar four-bar").n
 4
 
