@@ -55,20 +55,37 @@ __all__ = [
 _MAX_TOGGLES = 6
 
 
+#: Words in the command line of a kernel's parent process that mark a batch run
+#: (pytest/nbval, ``jupyter-book build``, nbconvert/nbclient, papermill).
+_BATCH_PARENTS = ("pytest", "nbval", "jupyter-book", "jupyter_book", "nbconvert", "nbclient", "papermill")
+
+
+def _parent_command_line() -> str:
+    """Command line of the parent process ('' where /proc is not available)."""
+    try:
+        with open(f"/proc/{os.getppid()}/cmdline", "rb") as f:
+            return f.read().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""
+
+
 def running_under_test() -> bool:
-    """Tell whether code runs under automated tests rather than for a reader.
+    """Tell whether code runs in a batch run rather than for a reader.
 
     Chapters use it to skip live-only extras (for example long animation
-    loops or ``interact`` callbacks that need a kernel) during ``pytest`` /
-    nbval runs and during the book build.
+    loops, or ``interact`` callbacks that need a kernel) when the notebook is
+    executed by pytest / nbval or by the book build, where nobody watches and
+    such loops would only cost time (or never end).
 
     Returns
     -------
     bool
         True if the environment variable ``MOBILITYLAB_NO_LIVE`` is ``"1"``
-        (set by the repository's ``conftest.py`` for every pytest run, and
-        inherited by the kernels nbval starts), or if pytest is running in this
-        very process (``PYTEST_CURRENT_TEST`` set or ``pytest`` imported).
+        (the repository's ``conftest.py`` sets it for every pytest run; kernels
+        inherit it), if pytest runs in this very process, or if this is a
+        kernel whose parent process is pytest, ``jupyter-book``, nbconvert,
+        nbclient or papermill (read from ``/proc``; Linux only).  False in a
+        kernel started by Jupyter for a reader.
 
     Examples
     --------
@@ -77,7 +94,10 @@ def running_under_test() -> bool:
     """
     if os.environ.get("MOBILITYLAB_NO_LIVE", "") == "1":
         return True
-    return "PYTEST_CURRENT_TEST" in os.environ or "pytest" in sys.modules
+    if "PYTEST_CURRENT_TEST" in os.environ or "pytest" in sys.modules:
+        return True
+    parent = _parent_command_line()
+    return any(word in parent for word in _BATCH_PARENTS)
 
 
 def figure_bytes(figure: Figure, frame_format: str = "png", dpi: int = 80) -> bytes:
@@ -178,8 +198,9 @@ def _make_control(label: str, values: Sequence[Any]) -> tuple[widgets.Widget, wi
             layout=widgets.Layout(min_width="5em"),
         )
         readout.add_class("mobilitylab-readout")
-        widgets.jslink((slider, "value"), (readout, "selected_index"))
-        return slider, widgets.HBox([slider, readout]), "value"
+        box = widgets.HBox([slider, readout])
+        box.explorer_links = [widgets.jslink((slider, "value"), (readout, "selected_index"))]
+        return slider, box, "value"
     if len(values) <= _MAX_TOGGLES:
         control = widgets.ToggleButtons(
             options=[(t, i) for i, t in enumerate(texts)],
@@ -232,9 +253,10 @@ def frame_explorer(
         A :class:`ipywidgets.VBox` holding the controls (one per parameter, in
         the order of ``parameters``) above the nested stacks of frames.  All
         links are client-side (:func:`ipywidgets.jslink`), so the explorer also
-        works on the static website.  The attributes ``explorer_controls`` and
-        ``explorer_frames`` give the controls and the
-        :class:`ipywidgets.Image` frames (in :func:`itertools.product` order).
+        works on the static website.  The attributes ``explorer_controls``,
+        ``explorer_frames`` and ``explorer_links`` give the controls, the
+        :class:`ipywidgets.Image` frames (in :func:`itertools.product` order)
+        and the :class:`ipywidgets.Link` widgets.
 
     Raises
     ------
@@ -283,11 +305,13 @@ def frame_explorer(
 
     control_widgets = []
     boxes = []
+    links = []
     for level, name in enumerate(names):
         label = parameters[name][0]
         control, box, trait = _make_control(label, value_lists[level])
+        links.extend(getattr(box, "explorer_links", []))
         for stack in level_stacks[level]:
-            widgets.jslink((control, trait), (stack, "selected_index"))
+            links.append(widgets.jslink((control, trait), (stack, "selected_index")))
         control_widgets.append(control)
         boxes.append(box)
 
@@ -295,6 +319,7 @@ def frame_explorer(
     explorer.add_class("mobilitylab-explorer")
     explorer.explorer_controls = control_widgets
     explorer.explorer_frames = frame_widgets
+    explorer.explorer_links = links
     return explorer
 
 
