@@ -1,0 +1,182 @@
+"""Tests of mobilitylab.chain3d: configurations, mechanisms, plates, meshes, collisions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mobilitylab.analysis import analyze
+from mobilitylab.chain3d import (ChainConfiguration, ChainRenderer, body_plates, chain_meshes,
+                                 common_perpendicular, consistency_error, export_meshes,
+                                 plate_collisions, rotation_about, rotations_from_book,
+                                 to_mechanism, triangle_distance, triangle_intersection)
+from mobilitylab.errors import MechanismError
+
+
+def random_chain(seed: int, n: int = 5) -> ChainConfiguration:
+    """An open serial chain of random revolute joints closed (inconsistently) by a last joint."""
+    rng = np.random.default_rng(seed)
+    local_axes = rng.normal(size=(n, 3))
+    local_axes /= np.linalg.norm(local_axes, axis=1)[:, None]
+    angles = rng.uniform(-np.pi, np.pi, n)
+    rotations = [np.eye(3)]
+    axes = []
+    for k in range(n - 1):
+        u = rotations[-1] @ local_axes[k]
+        axes.append(u)
+        rotations.append(rotation_about(u, angles[k]) @ rotations[-1])
+    # last joint: whatever rotation closes the loop, written as axis-angle
+    R = rotations[-1].T  # rotation of body 0 relative to body n-1 (fixed frame)
+    angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    axes.append(w / np.linalg.norm(w))
+    angles[-1] = angle
+    return ChainConfiguration(angles, np.array(rotations), np.array(axes), rng.normal(size=(n, 3)))
+
+
+def test_rotation_about_is_right_handed_and_orthogonal():
+    R = rotation_about([1, 0, 0], 0.3)
+    assert np.allclose(R @ [0, 1, 0], [0, np.cos(0.3), np.sin(0.3)])
+    assert np.allclose(R.T @ R, np.eye(3))
+
+
+def test_rotations_from_book_products():
+    rng = np.random.default_rng(3)
+    mats = [rotation_about(rng.normal(size=3), rng.normal()) for _ in range(4)]
+    rots = rotations_from_book(mats)
+    assert np.allclose(rots[0], np.eye(3))
+    assert np.allclose(rots[4], (mats[3] @ mats[2] @ mats[1] @ mats[0]).T)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_random_chain_is_consistent(seed):
+    cfg = random_chain(seed)
+    assert consistency_error(cfg) < 1e-9
+
+
+def test_consistency_error_detects_a_wrong_angle():
+    cfg = random_chain(11)
+    bad = ChainConfiguration(cfg.angles + np.array([0, 0.01, 0, 0, 0]), cfg.rotations, cfg.axes, cfg.points)
+    assert consistency_error(bad) > 1e-3
+
+
+def test_validation_messages():
+    good = ChainConfiguration.from_axes([[0, 0, 1]] * 3, [[0, 0, 0]] * 3)
+    with pytest.raises(MechanismError, match="'axes' must have shape"):
+        ChainConfiguration(good.angles, good.rotations, good.axes[:2], good.points)
+    with pytest.raises(MechanismError, match="zero vector"):
+        ChainConfiguration(good.angles, good.rotations, np.zeros((3, 3)), good.points)
+    with pytest.raises(MechanismError, match="not a rotation"):
+        ChainConfiguration(good.angles, good.rotations * 2, good.axes, good.points)
+    with pytest.raises(MechanismError, match="non-finite"):
+        ChainConfiguration(good.angles, good.rotations, good.axes, good.points * np.nan)
+    with pytest.raises(MechanismError, match="distinct"):
+        ChainConfiguration(good.angles, good.rotations, good.axes, good.points, body_names=("a", "a", "b"))
+
+
+def test_to_mechanism_planar_fourbar_as_spatial():
+    cfg = ChainConfiguration.from_axes([[0, 0, 1]] * 4, [[0, 0, 0], [1, 0, 0], [1.2, 1, 0], [0, 1, 0]])
+    r = analyze(to_mechanism(cfg), only=["grubler", "instantaneous"])
+    assert (r["grubler"], r["instantaneous"], r["defect"]) == (-2, 1, 3)
+
+
+def test_to_mechanism_generic_7r_loop_has_f1():
+    cfg = random_chain(5, n=7)
+    r = analyze(to_mechanism(cfg), only=["instantaneous"])
+    assert r["instantaneous"] == 1 and r["defect"] == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000))
+def test_common_perpendicular_is_perpendicular(seed):
+    rng = np.random.default_rng(seed)
+    p1, u1, p2, u2 = rng.normal(size=(4, 3))
+    F1, F2 = common_perpendicular(p1, u1, p2, u2)
+    d = F2 - F1
+    assert abs(d @ u1) < 1e-7 * max(1, np.linalg.norm(d)) * np.linalg.norm(u1)
+    assert abs(d @ u2) < 1e-7 * max(1, np.linalg.norm(d)) * np.linalg.norm(u2)
+    assert np.linalg.norm(np.cross(F1 - p1, u1)) < 1e-7
+    assert np.linalg.norm(np.cross(F2 - p2, u2)) < 1e-7
+
+
+def test_body_plates_lie_on_the_axes():
+    cfg = ChainConfiguration.from_axes([[1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 0, 0], [0, 0, 1], [1, 1, 2]])
+    plates = body_plates(cfg, [0.3, 0.4, 0.5])
+    for b in range(3):
+        a, c = cfg.body_joints(b)
+        hinge_a = plates[b, 0, :2]
+        hinge_c = plates[b, 1, 1:]
+        for k, hinge in ((a, hinge_a), (c, hinge_c)):
+            for x in hinge:
+                assert np.linalg.norm(np.cross(x - cfg.points[k], cfg.axes[k])) < 1e-12
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000))
+def test_triangle_distance_matches_sampling(seed):
+    rng = np.random.default_rng(seed)
+    t1 = rng.normal(size=(3, 3))
+    t2 = rng.normal(size=(3, 3)) + rng.normal(size=3) * 2
+    d = triangle_distance(t1, t2)
+    w = rng.dirichlet(np.ones(3), size=400)
+    sampled = np.linalg.norm((w @ t1)[:, None] - (w @ t2)[None], axis=2).min()
+    assert d <= sampled + 1e-9
+
+
+def test_triangle_intersection_cases():
+    t1 = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.]])
+    assert triangle_intersection(t1, t1 + [0, 0, 1]) is None
+    # sharing one edge, at an angle: the common set is that edge
+    t2 = np.array([[0, 0, 0], [1, 0, 0], [0, 0, 1.]])
+    P, Q = triangle_intersection(t1, t2)
+    assert np.isclose(np.linalg.norm(Q - P), 1.0)
+    # coplanar overlapping
+    assert triangle_intersection(t1, t1 + [0.2, 0.2, 0]) is not None
+
+
+def test_plate_collisions_square_versus_bow_tie():
+    # four parallel vertical hinges: the bodies are vertical walls between them
+    square = ChainConfiguration.from_axes([[0, 0, 1]] * 4, [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    assert plate_collisions(square, 0.5) == []
+    # crossing walls (a bow tie): bodies 0 and 2 cut through each other
+    bow = ChainConfiguration.from_axes([[0, 0, 1]] * 4, [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]])
+    hits = plate_collisions(bow, 0.5)
+    assert {c["bodies"] for c in hits} == {("0", "2")}
+    assert all(c["length"] > 0.1 for c in hits)
+
+
+def test_meshes_and_export(tmp_path):
+    cfg = random_chain(2, n=6)
+    meshes = chain_meshes(cfg, 0.4)
+    assert len(meshes) == 6 and all(len(m.faces) == 16 for m in meshes)
+    for suffix in (".stl", ".glb"):
+        p = export_meshes(tmp_path / f"model{suffix}", cfg, 0.4)
+        assert p.exists() and p.stat().st_size > 500
+    with pytest.raises(MechanismError, match="cannot export"):
+        export_meshes(tmp_path / "model.xyz", cfg)
+    with pytest.raises(MechanismError, match="thickness"):
+        chain_meshes(cfg, 0.4, thickness=-1)
+
+
+def test_renderer_reuses_figure_and_reports_failure():
+    cfgs = {0: random_chain(1), 1: random_chain(2)}
+
+    def solve(i):
+        if i == 2:
+            raise MechanismError("no real solution")
+        return None if i == 3 else cfgs[i]
+
+    r = ChainRenderer(solve, flap=0.3)
+    f0 = r(i=0)
+    f1 = r(i=1)
+    assert f0 is f1
+    assert "joint angles" in r.text.get_text()
+    r(i=2)
+    assert "cannot be assembled here" in r.warning.get_text() and "no real solution" in r.warning.get_text()
+    r(i=3)
+    assert "cannot be assembled here" in r.warning.get_text()
+    r(i=0)
+    assert r.warning.get_text() == "" and all(c.get_visible() for c in r.artists["bodies"])
+    f1.canvas.draw()
