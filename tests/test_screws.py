@@ -1,0 +1,209 @@
+"""Tests of mobilitylab.screws: Plücker lines, reciprocity, screw axes, the linear complex (4.6)–(4.7)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from mobilitylab.catalogue import build
+from mobilitylab.errors import MechanismError
+from mobilitylab.model import constraint_wrench, revolute_twist, twists_reciprocal_to
+from mobilitylab.screws import (ScrewAxis, adjoint, complex_axis, draw_screw, helix_points, linear_complex,
+                                plucker_from_point_direction, point_direction_from_plucker,
+                                reciprocal_product, screw_axis_from_twist, twist_from_line,
+                                wrench_from_line)
+
+finite = st.floats(-10, 10, allow_nan=False, allow_infinity=False)
+vec3 = st.tuples(finite, finite, finite)
+
+
+def random_lines(rng, k):
+    return [(rng.normal(size=3), rng.normal(size=3)) for _ in range(k)]
+
+
+def test_line_coordinates_match_model_conventions():
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        r, u = rng.normal(size=3), rng.normal(size=3)
+        assert np.allclose(plucker_from_point_direction(r, u), revolute_twist(r, u))
+        assert np.allclose(wrench_from_line(r, u), constraint_wrench(r, u))
+        assert np.allclose(twist_from_line(r, u), revolute_twist(r, u))
+
+
+def test_point_direction_round_trip():
+    rng = np.random.default_rng(2)
+    r, u = rng.normal(size=3), rng.normal(size=3)
+    p, n = point_direction_from_plucker(plucker_from_point_direction(r, u))
+    assert np.isclose(p @ n, 0)                                     # nearest point to the origin
+    assert np.linalg.norm(np.cross(p - r, u)) < 1e-12               # on the line
+    with pytest.raises(MechanismError, match="Plücker condition"):
+        point_direction_from_plucker([1, 0, 0, 1, 0, 0])
+
+
+def test_reciprocal_product_meeting_lines():
+    rng = np.random.default_rng(3)
+    c = rng.normal(size=3)
+    l1 = plucker_from_point_direction(c, rng.normal(size=3))
+    l2 = plucker_from_point_direction(c, rng.normal(size=3))
+    assert abs(reciprocal_product(l1, l2)) < 1e-12                  # they meet
+    l3 = plucker_from_point_direction(c + [0, 0, 1.0], [1, 0, 0])
+    l4 = plucker_from_point_direction(c, [0, 1, 0])
+    # skew lines at distance 1 crossing at right angles: mutual moment -+1
+    assert np.isclose(abs(reciprocal_product(l3, l4)), 1.0)
+
+
+def test_reciprocal_product_is_power():
+    """twist o wrench = power of the force on the moving body point where it acts."""
+    rng = np.random.default_rng(4)
+    t = rng.normal(size=6)
+    r, f = rng.normal(size=3), rng.normal(size=3)
+    wrench = np.concatenate([f, np.cross(r, f)])
+    velocity = t[3:] + np.cross(t[:3], r)
+    assert np.isclose(reciprocal_product(t, wrench), f @ velocity)
+
+
+@settings(max_examples=60, deadline=None)
+@given(vec3, vec3, vec3, vec3, vec3, st.floats(-3, 3), st.floats(0, 6.28), vec3)
+def test_reciprocal_product_invariant_under_rigid_motion(r1, u1, r2, u2, rotvec, pitch, angle, shift):
+    if np.linalg.norm(u1) < 1e-3 or np.linalg.norm(u2) < 1e-3:
+        return
+    s1 = twist_from_line(r1, u1, pitch=pitch)
+    s2 = plucker_from_point_direction(r2, u2)
+    rv = np.asarray(rotvec, float)
+    R = Rotation.from_rotvec(angle * rv / np.linalg.norm(rv)).as_matrix() if np.linalg.norm(rv) > 1e-6 \
+        else np.eye(3)
+    T = adjoint(R, shift)
+    before = reciprocal_product(s1, s2)
+    after = reciprocal_product(T @ s1, T @ s2)
+    assert np.isclose(before, after, atol=1e-8 * (1 + abs(before))), (before, after)
+    # moving the line = the line through the moved point along the turned direction
+    moved = plucker_from_point_direction(R @ np.asarray(r2) + shift, R @ np.asarray(u2))
+    assert np.allclose(T @ s2, moved, atol=1e-8 * (1 + np.linalg.norm(moved)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(vec3, vec3, st.floats(-5, 5), st.floats(0.1, 4))
+def test_screw_axis_round_trip(point, direction, pitch, speed):
+    if np.linalg.norm(direction) < 1e-3:
+        return
+    t = twist_from_line(point, direction, pitch=pitch, speed=speed)
+    s = screw_axis_from_twist(t)
+    assert np.isclose(s.pitch, pitch, atol=1e-9 * (1 + abs(pitch)))
+    assert np.isclose(s.magnitude, speed)
+    assert np.allclose(s.twist(), t, atol=1e-9 * (1 + np.linalg.norm(t)))
+    # a point on the axis moves along the axis, at speed pitch * |omega|
+    vel = t[3:] + np.cross(t[:3], s.point)
+    assert np.allclose(vel, pitch * speed * s.direction, atol=1e-7 * (1 + np.linalg.norm(t)))
+
+
+def test_translation_has_infinite_pitch():
+    s = screw_axis_from_twist([0, 0, 0, 0, 3, 4])
+    assert np.isinf(s.pitch) and np.allclose(s.direction, [0, 0.6, 0.8])
+    assert np.allclose(twist_from_line([0, 0, 0], [0, 3, 4], pitch=np.inf, speed=5), [0, 0, 0, 0, 3, 4])
+    with pytest.raises(MechanismError, match="zero twist"):
+        screw_axis_from_twist(np.zeros(6))
+    with pytest.raises(MechanismError, match="a = 0"):
+        complex_axis([0, 0, 0], [1, 0, 0])
+
+
+def test_complex_axis_is_screw_axis():
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=3), rng.normal(size=3)
+    u, p = complex_axis(a, b)
+    s = screw_axis_from_twist(np.concatenate([a, b]))
+    assert np.allclose(u, s.point) and np.isclose(p, s.pitch)
+
+
+def test_five_generic_lines_give_one_complex():
+    rng = np.random.default_rng(6)
+    lines = random_lines(rng, 5)
+    lc = linear_complex(lines)
+    assert (lc.rank, lc.defect, lc.freedom) == (5, 0, 1)
+    # (4.6): every line belongs to the complex
+    t = lc.solutions[0]
+    for r, n in lines:
+        assert abs(reciprocal_product(t, plucker_from_point_direction(r, n))) < 1e-12
+    # (a; b) is the twist of the body: contact points move tangentially to their surfaces
+    for r, n in lines:
+        velocity = t[3:] + np.cross(t[:3], r)
+        assert abs(velocity @ n) < 1e-12 * np.linalg.norm(n) * (1 + np.linalg.norm(r))
+    # and the same as the joint twist of the model
+    basis = twists_reciprocal_to(np.array([constraint_wrench(r, n) for r, n in lines]))
+    assert basis.shape == (1, 6)
+    assert np.isclose(abs(basis[0] @ t), 1.0)
+    u, p = complex_axis(lc.a, lc.b)
+    assert np.allclose(u, lc.screw_axis().point) and np.isclose(p, lc.screw_axis().pitch)
+
+
+def test_catalogue_five_point_contact_entries():
+    j = build("five-point contact").joints[0]
+    assert linear_complex([(d["point"], d["direction"]) for d in j.lines]).freedom == 1
+    j = build("five lines through one point").joints[0]
+    lc = linear_complex([(d["point"], d["direction"]) for d in j.lines])
+    assert (lc.freedom, lc.defect) == (3, 2)
+    with pytest.raises(MechanismError, match="not unique"):
+        lc.screw_axis()
+
+
+def test_lines_through_a_point_allow_rotations_about_it():
+    rng = np.random.default_rng(7)
+    c = np.array([1.0, -2.0, 0.5])
+    lc = linear_complex([(c, d) for d in rng.normal(size=(5, 3))])
+    assert (lc.rank, lc.defect, lc.freedom) == (3, 2, 3)
+    for t in lc.solutions:       # every solution is a rotation about an axis through c
+        s = screw_axis_from_twist(t)
+        assert np.isclose(s.pitch, 0, atol=1e-9)
+        assert np.linalg.norm(np.cross(c - s.point, s.direction)) < 1e-9
+
+
+def test_lines_meeting_two_skew_lines_have_defect_one():
+    rng = np.random.default_rng(8)
+    A = (np.array([0, 0, 0.0]), np.array([1, 0, 0.0]))
+    B = (np.array([0, 0, 1.0]), np.array([0, 1, 0.0]))
+    lines = []
+    for _ in range(5):
+        p = A[0] + rng.normal() * A[1]
+        q = B[0] + rng.normal() * B[1]
+        lines.append((p, q - p))
+    lc = linear_complex(lines)
+    assert (lc.rank, lc.defect, lc.freedom) == (4, 1, 2)
+    # the rotations about the two lines are the solutions
+    for r, u in (A, B):
+        t = revolute_twist(r, u)
+        assert np.linalg.norm(t - lc.solutions.T @ (lc.solutions @ t)) < 1e-9
+
+
+def test_rank_is_scale_invariant():
+    rng = np.random.default_rng(9)
+    lines = random_lines(rng, 5)
+    for k in (1e-3, 1.0, 1e4):
+        assert linear_complex([(k * r, n) for r, n in lines]).freedom == 1
+
+
+def test_helix_has_the_pitch():
+    axis = screw_axis_from_twist(twist_from_line([1, 2, 0], [0, 1, 1], pitch=0.3))
+    pts = helix_points(axis, [2, 2, 0], angle=2 * np.pi, samples=50)
+    advance = (pts[-1] - pts[0]) @ axis.direction
+    assert np.isclose(advance, 0.3 * 2 * np.pi)
+    dist = np.linalg.norm(np.cross(pts - axis.point, axis.direction), axis=1)
+    assert np.allclose(dist, dist[0])
+
+
+def test_draw_screw():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ax = draw_screw(twist_from_line([0, 0, 0], [0, 0, 1], pitch=0.2))
+    assert len(ax.lines) == 2
+    plt.close("all")
+
+
+def test_bad_input():
+    with pytest.raises(MechanismError, match="zero vector"):
+        plucker_from_point_direction([0, 0, 0], [0, 0, 0])
+    with pytest.raises(MechanismError, match="6 finite numbers"):
+        reciprocal_product([1, 2, 3], [1, 2, 3, 4, 5, 6])
+    with pytest.raises(MechanismError, match="at least one line"):
+        linear_complex([])
+    assert isinstance(screw_axis_from_twist(np.ones(6)), ScrewAxis)
