@@ -46,6 +46,7 @@ CATALOGUE: dict[str, Entry] = {}
 
 # Modules that add entries when imported (kept lazy so importing the catalogue is cheap).
 PROVIDERS: list[str] = []
+PROVIDERS.append("mobilitylab.bricard")
 
 
 def register(name: str, description: str, expected: dict[str, Any] | None = None,

@@ -410,6 +410,10 @@ class ChainRenderer:
         by default it is fitted to the first configuration drawn.
     figsize, elev, azim
         Figure size (inches) and view angles (degrees).
+    axis_extra
+        How far the drawn axes reach beyond the hinges (:func:`draw_chain`).
+    zoom
+        Magnification of the 3-D box inside its axes.
     title
         Callable ``title(values, config) -> str`` or a fixed string.
     """
@@ -418,7 +422,7 @@ class ChainRenderer:
                  flap: float | Sequence[float] = 0.5, limits: tuple[float, Sequence[float]] | None = None,
                  figsize: tuple[float, float] = (6.4, 4.0), elev: float = 22.0, azim: float = -60.0,
                  title: Callable[[dict[str, Any], ChainConfiguration | None], str] | str | None = None,
-                 axis_extra: float = 0.4) -> None:
+                 axis_extra: float = 0.4, zoom: float = 1.25) -> None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
@@ -427,9 +431,10 @@ class ChainRenderer:
         self.limits = limits
         self.title = title
         self.axis_extra = axis_extra
+        self.zoom = zoom
         self.figure = Figure(figsize=figsize)
         FigureCanvasAgg(self.figure)
-        self.ax = self.figure.add_axes([0.0, 0.0, 0.66, 0.92], projection="3d")
+        self.ax = self.figure.add_axes([-0.04, -0.06, 0.74, 1.08], projection="3d")
         self.ax.view_init(elev=elev, azim=azim)
         self.ax.set_axis_off()
         self.text = self.figure.text(0.67, 0.5, "", family="monospace", fontsize=9, va="center")
@@ -449,7 +454,7 @@ class ChainRenderer:
         self.ax.set_xlim(c[0] - half, c[0] + half)
         self.ax.set_ylim(c[1] - half, c[1] + half)
         self.ax.set_zlim(c[2] - half, c[2] + half)
-        self.ax.set_box_aspect((1, 1, 1))
+        self.ax.set_box_aspect((1, 1, 1), zoom=self.zoom)
 
     def __call__(self, **values: Any) -> Any:
         try:
