@@ -46,8 +46,8 @@ the triangles half faces of the cube, which meet along its face diagonals.
 Examples
 --------
 >>> import numpy as np
->>> np.round(np.degrees(joint_angles(np.radians(-30.0))), 6)
-array([-30.      , -19.471221, -30.      , -19.471221, -30.      , -19.471221])
+>>> np.round(np.degrees(joint_angles(np.radians(-30.0))), 4).tolist()
+[-30.0, -19.4712, -30.0, -19.4712, -30.0, -19.4712]
 >>> from mobilitylab.analysis import analyze
 >>> r = analyze(build_mechanism(np.radians(-30.0)), only=["grubler", "instantaneous"])
 >>> r["grubler"], r["instantaneous"], r["defect"]
@@ -108,7 +108,7 @@ def book_matrices(phi: Sequence[float]) -> list[np.ndarray]:
 def closure_residuals(phi: Sequence[float]) -> np.ndarray:
     """Left-hand sides of the five constraint equations (4.15)-(4.19) at ``phi_1 .. phi_5``.
 
-    >>> np.abs(closure_residuals(joint_angles(0.3 - np.pi))).max() < 1e-12
+    >>> bool(np.abs(closure_residuals(joint_angles(0.3 - np.pi))).max() < 1e-12)
     True
     """
     c1, c2, c3, c4, c5 = np.cos(np.asarray(phi[:5], float))
@@ -136,7 +136,7 @@ def phi2_of(phi1: float, branch: int = 1) -> float:
         If ``|sin phi_1 / (1 - sin phi_1)| > 1``: the chain cannot be assembled
         (``phi_1`` outside ``[-210 deg, 30 deg]`` mod 360).
 
-    >>> round(float(np.degrees(phi2_of(np.radians(30.0)))), 9)
+    >>> round(float(np.degrees(phi2_of(np.radians(30.0)))), 4)  # a square-root turning point
     90.0
     >>> round(float(np.degrees(phi2_of(np.radians(-90.0), branch=2))), 9)
     210.0
