@@ -5,6 +5,7 @@ format: jb-book
 root: book/intro
 chapters:
 # --- chapters ---
+- file: book/grubler
 # --- back matter (keep last) ---
 - file: book/api
 - file: book/bibliography
