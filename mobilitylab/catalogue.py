@@ -257,9 +257,11 @@ def _stewart(base_joint: str) -> Mechanism:
 def bennett(a: float = 1.0, b: float = 1.6, alpha: float = 0.5, theta: float = 0.7) -> Mechanism:
     """Bennett linkage: opposite links equal, ``a / sin(alpha) = b / sin(beta)``."""
     beta = float(np.arcsin(np.clip(b * np.sin(alpha) / a, -1, 1)))
-    # joint angle relation: tan(theta2/2) = sin((beta+alpha)/2)/sin((beta-alpha)/2) / tan(theta1/2)
+    # joint angle relation: tan(theta2/2) = sin((beta+alpha)/2)/sin((beta-alpha)/2) / tan(theta1/2),
+    # and the opposite joint angles are theta3 = -theta1, theta4 = -theta2 (mod 2 pi): then the
+    # product of the four Denavit-Hartenberg steps is the identity and the loop closes
     theta2 = 2 * np.arctan(np.sin((beta + alpha) / 2) / np.sin((beta - alpha) / 2) / np.tan(theta / 2))
-    frames = _dh_chain([(a, alpha, theta), (b, beta, theta2), (a, alpha, theta), (b, beta, theta2)])
+    frames = _dh_chain([(a, alpha, theta), (b, beta, theta2), (a, alpha, -theta), (b, beta, -theta2)])
     names = ["l0", "l1", "l2", "l3"]
     return Mechanism([Joint("R", (names[i], names[(i + 1) % 4]), point=frames[i][1], axis=frames[i][0])
                       for i in range(4)], name="Bennett linkage")
