@@ -305,12 +305,14 @@ def plane_symmetry_error(config: ChainConfiguration, pair: tuple[int, int]) -> f
     a, b = pair
     ka, kb = a - 1, b - 1
     pa, ua, pb, ub = config.points[ka], config.axes[ka], config.points[kb], config.axes[kb]
+    w = pb - pa
     n = np.cross(ua, ub)
-    if np.linalg.norm(n) < 1e-9:              # parallel axes: plane through both lines
-        n = np.cross(ua, pb - pa)
-        skew = 0.0
+    if np.linalg.norm(n) < 1e-3:              # (nearly) parallel axes: plane through both lines
+        w_perp = w - (w @ ua) * ua
+        n = np.cross(ua, w_perp)
+        skew = abs(float(w @ np.cross(ua, ub))) / max(float(np.linalg.norm(w_perp)), 1e-300)
     else:
-        skew = abs(float((pb - pa) @ n)) / np.linalg.norm(n)
+        skew = abs(float(w @ n)) / np.linalg.norm(n)
     n = n / np.linalg.norm(n)
     worst = skew
     for j in range(1, 7):
