@@ -1,0 +1,199 @@
+"""Tests of mobilitylab.kinematics: exponentials, logarithms, adjoints, products of exponentials."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mobilitylab.errors import MechanismError
+from mobilitylab.kinematics import (GROUPS, adjoint, adjoint_planar, bracket, bracket_planar, exp_twist,
+                                    exp_twist_planar, exp_twist_spherical, group, inverse_pose, log_pose,
+                                    log_pose_planar, pose_from_twists, product_of_exponentials, rotation,
+                                    rotation_vector, skew, transform_point)
+from mobilitylab.model import planar_revolute_twist, revolute_twist
+
+finite = st.floats(-3, 3, allow_nan=False, allow_infinity=False)
+vec3 = st.tuples(finite, finite, finite).map(np.array)
+vec6 = st.tuples(*[finite] * 6).map(np.array)
+
+
+def hat6(S):
+    """4 x 4 matrix of a spatial twist (w, v): [[w]x, v; 0, 0]."""
+    M = np.zeros((4, 4))
+    M[:3, :3] = skew(S[:3])
+    M[:3, 3] = S[3:]
+    return M
+
+
+def expm(M, terms=60):
+    """Matrix exponential by its series (reference for small matrices)."""
+    out = np.eye(M.shape[0])
+    term = np.eye(M.shape[0])
+    for k in range(1, terms):
+        term = term @ M / k
+        out = out + term
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(vec3, st.floats(-6, 6))
+def test_rotation_is_orthogonal_and_fixes_its_axis(axis, angle):
+    if np.linalg.norm(axis) < 1e-3:
+        return
+    R = rotation(axis, angle)
+    assert np.allclose(R.T @ R, np.eye(3), atol=1e-12)
+    assert np.isclose(np.linalg.det(R), 1.0)
+    assert np.allclose(R @ axis, axis, atol=1e-10)
+
+
+def test_rotation_sense_is_right_handed():
+    assert np.allclose(rotation([0, 0, 1], np.pi / 2) @ [1, 0, 0], [0, 1, 0])
+    assert np.allclose(rotation([1, 0, 0], np.pi / 2) @ [0, 1, 0], [0, 0, 1])
+
+
+def test_rotation_rejects_zero_axis():
+    with pytest.raises(MechanismError, match="zero vector"):
+        rotation([0, 0, 0], 1.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(vec3)
+def test_rotation_vector_inverts_rotation(w):
+    a = np.linalg.norm(w)
+    if a > np.pi - 1e-3:
+        w = w / a * (np.pi - 1e-3) if a > 0 else w
+    R = rotation(w, np.linalg.norm(w)) if np.linalg.norm(w) > 0 else np.eye(3)
+    assert np.allclose(rotation_vector(R), w, atol=1e-9)
+
+
+def test_rotation_vector_near_half_turn():
+    for angle in (np.pi, np.pi - 1e-6):
+        R = rotation([1, 2, 3], angle)
+        v = rotation_vector(R)
+        assert np.isclose(np.linalg.norm(v), angle)
+        assert np.allclose(rotation(v, np.linalg.norm(v)), R, atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(vec6, st.floats(-2, 2))
+def test_exp_twist_matches_matrix_exponential(S, theta):
+    assert np.allclose(exp_twist(S, theta), expm(hat6(S) * theta), atol=1e-8)
+
+
+def test_exp_twist_pure_translation_and_pitch():
+    assert np.allclose(exp_twist([0, 0, 0, 0, 2, 0], 1.5)[:3, 3], [0, 3, 0])
+    # helical: one full turn of pitch h advances 2 pi h along the axis and returns the points' angle
+    T = exp_twist(np.concatenate([[0, 0, 1], np.cross([1, 1, 0], [0, 0, 1]) + 0.25 * np.array([0, 0, 1])]),
+                  2 * np.pi)
+    assert np.allclose(T[:3, :3], np.eye(3), atol=1e-12)
+    assert np.allclose(T[:3, 3], [0, 0, 2 * np.pi * 0.25])
+
+
+def test_revolute_twist_fixes_its_axis_points():
+    p, u = np.array([1.0, -2.0, 0.5]), np.array([0.0, 0.6, 0.8])
+    T = exp_twist(revolute_twist(p, u), 1.1)
+    for point in (p, p + 3 * u):
+        assert np.allclose(transform_point(T, point), point)
+
+
+@settings(max_examples=60, deadline=None)
+@given(vec6)
+def test_log_inverts_exp(S):
+    if np.linalg.norm(S[:3]) > np.pi - 1e-3:
+        S = S.copy()
+        S[:3] *= (np.pi - 1e-3) / np.linalg.norm(S[:3])
+    assert np.allclose(log_pose(exp_twist(S)), S, atol=1e-8)
+
+
+@settings(max_examples=40, deadline=None)
+@given(vec6, vec6)
+def test_adjoint_conjugates_exponentials(A, S):
+    T = exp_twist(A)
+    assert np.allclose(exp_twist(adjoint(T) @ S), T @ exp_twist(S) @ inverse_pose(T), atol=1e-8)
+    assert np.allclose(adjoint(inverse_pose(T)), np.linalg.inv(adjoint(T)), atol=1e-8)
+
+
+@settings(max_examples=40, deadline=None)
+@given(vec6, vec6)
+def test_bracket_is_the_matrix_commutator(A, B):
+    C = hat6(A) @ hat6(B) - hat6(B) @ hat6(A)
+    assert np.allclose(hat6(bracket(A, B)), C, atol=1e-12)
+
+
+def test_bch_second_order_term():
+    rng = np.random.default_rng(3)
+    A, B = rng.normal(size=6), rng.normal(size=6)
+    t = 1e-3
+    lhs = log_pose(exp_twist(A, t) @ exp_twist(B, t))
+    assert np.allclose(lhs, t * (A + B) + t * t / 2 * bracket(A, B), atol=1e-8)
+
+
+def embed_planar(S):
+    w, vx, vy = S
+    return np.array([0, 0, w, vx, vy, 0.0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(finite, finite, finite, st.floats(-2, 2))
+def test_planar_is_the_spatial_motion_in_the_plane(w, vx, vy, theta):
+    S = np.array([w, vx, vy])
+    T3 = exp_twist_planar(S, theta)
+    T4 = exp_twist(embed_planar(S), theta)
+    assert np.allclose(T3[:2, :2], T4[:2, :2], atol=1e-9)
+    assert np.allclose(T3[:2, 2], T4[:2, 3], atol=1e-9)
+    if abs(w * theta) < np.pi - 1e-3:
+        assert np.allclose(log_pose_planar(T3), S * theta, atol=1e-8)
+
+
+def test_planar_adjoint_and_bracket_match_spatial():
+    rng = np.random.default_rng(4)
+    for _ in range(10):
+        A, S = rng.normal(size=3), rng.normal(size=3)
+        T3 = exp_twist_planar(A)
+        full = adjoint(exp_twist(embed_planar(A))) @ embed_planar(S)
+        assert np.allclose(embed_planar(adjoint_planar(T3) @ S), full)
+        assert np.allclose(embed_planar(bracket_planar(A, S)), bracket(embed_planar(A), embed_planar(S)))
+
+
+def test_planar_revolute_turns_about_its_point():
+    T = exp_twist_planar(planar_revolute_twist([2.0, 1.0]), 0.8)
+    assert np.allclose(transform_point(T, [2.0, 1.0], "planar"), [2.0, 1.0])
+
+
+def test_spherical_exponential_is_a_rotation():
+    assert np.allclose(exp_twist_spherical([0.3, -0.2, 0.5], 2.0), rotation([0.3, -0.2, 0.5], 2 * np.sqrt(0.38)))
+    c = np.array([1.0, 2.0, 3.0])
+    R = exp_twist_spherical([0, 0, 1.0], np.pi / 2)
+    assert np.allclose(transform_point(R, c + [1, 0, 0], "spherical", c), c + [0, 1, 0])
+
+
+def test_product_of_exponentials_two_link_arm():
+    S = [revolute_twist([0, 0, 0], [0, 0, 1]), revolute_twist([1, 0, 0], [0, 0, 1])]
+    for q1, q2 in [(0.3, -0.4), (1.0, 2.0)]:
+        T = product_of_exponentials(S, [q1, q2])
+        tip = transform_point(T, [2.0, 0, 0])
+        expected = [np.cos(q1) + np.cos(q1 + q2), np.sin(q1) + np.sin(q1 + q2), 0]
+        assert np.allclose(tip, expected)
+        assert np.allclose(pose_from_twists(S, [q1, q2]), T)
+
+
+def test_pose_from_twists_needs_motion_for_three_coordinates():
+    with pytest.raises(MechanismError, match="motion"):
+        pose_from_twists([[1, 0, 0]], [0.1])
+    T = pose_from_twists([[1, 0, 0]], [0.1], motion="planar")
+    assert T.shape == (3, 3)
+
+
+def test_product_length_mismatch_and_unknown_motion():
+    with pytest.raises(MechanismError, match="2 twists but 1 angles"):
+        product_of_exponentials([[0, 0, 1, 0, 0, 0]] * 2, [0.1])
+    with pytest.raises(MechanismError, match="unknown motion"):
+        group("wobbly")
+
+
+@pytest.mark.parametrize("motion", sorted(GROUPS))
+def test_groups_inverse(motion):
+    g = group(motion)
+    rng = np.random.default_rng(5)
+    T = g.exp(rng.normal(size=g.D), 0.7)
+    assert np.allclose(g.inverse(T) @ T, g.identity())
