@@ -19,8 +19,8 @@ what remains gives the same number (:func:`contract_rigid_subsystems`): this is
 the book's subsystem rule.
 
 The game runs in ``O(n m)`` time in the worst case and far faster in
-practice, because a bar whose bodies already lie in one rigid component is
-rejected at once.
+practice, because every rigid component found is contracted into one vertex:
+a bar whose bodies already lie in one rigid component is rejected at once.
 
 Examples
 --------
@@ -69,11 +69,19 @@ class GenericResult:
 
 
 class PebbleGame:
-    """The ``(k, k)`` pebble game with component detection (Lee and Streinu).
+    """The ``(k, k)`` pebble game with component detection and contraction.
 
     Vertices are ``0 .. n-1``; every vertex starts with ``k`` pebbles.  Use
     :meth:`add_edge`; it returns True if the edge is independent of those
     accepted before.
+
+    For ``l = k`` rigid components never share a vertex, and a component
+    behaves exactly like one vertex: contracting a tight set ``T`` (``k|T| - k``
+    edges) leaves the independence of all other edges unchanged.  So every
+    component found is contracted into one vertex that keeps the component's
+    ``k`` free pebbles.  Edges inside a component are then rejected at once and
+    searches never wander through a large rigid cluster; this keeps the game
+    close to linear on large mechanisms.
 
     >>> game = PebbleGame(3, k=3)      # planar: a triangle of bars is rigid
     >>> [game.add_edge(0, 1) for _ in range(2)] + [game.add_edge(1, 2) for _ in range(2)]
@@ -88,22 +96,51 @@ class PebbleGame:
         self.n = n
         self.k = k
         self.pebbles = [k] * n
+        # out[v]: heads of the edges covered by v's pebbles (at most k of them); the heads
+        # are stored as they were when the edge was directed and mapped through find()
         self.out: list[list[int]] = [[] for _ in range(n)]
-        self.inn: list[list[int]] = [[] for _ in range(n)]
-        self.comp = list(range(n))          # component label: representative vertex
+        self.rep = list(range(n))                             # union-find over contracted components
         self.members: dict[int, list[int]] = {v: [v] for v in range(n)}
         self.accepted = 0
+        self._expanded = True
+
+    def find(self, v: int) -> int:
+        """The vertex that currently stands for ``v`` (its contracted component)."""
+        rep = self.rep
+        root = v
+        while rep[root] != root:
+            root = rep[root]
+        while rep[v] != root:
+            rep[v], v = root, rep[v]
+        return root
+
+    def _heads(self, y: int) -> list[int]:
+        """Heads of y's out-edges, brought up to date (representatives) in place."""
+        out, rep = self.out[y], self.rep
+        for i, z in enumerate(out):
+            if rep[z] != z:
+                out[i] = self.find(z)
+        return out
+
+    def _remove_edge(self, p: int, w: int) -> None:
+        """Remove one edge p -> w (w a representative) from out[p]."""
+        out = self._heads(p)
+        for i, z in enumerate(out):
+            if z == w:
+                del out[i]
+                return
+        raise AssertionError("edge not found")  # pragma: no cover
 
     # -- pebble moves -------------------------------------------------------
     def _find_pebble(self, x: int, locked: int) -> bool:
         """Bring one free pebble to ``x`` along a directed path (never taking ``locked``'s)."""
-        out, inn, peb = self.out, self.inn, self.pebbles
+        peb = self.pebbles
         seen = {x, locked}
         parent: dict[int, int] = {}
         stack = [x]
         while stack:
             y = stack.pop()
-            for z in out[y]:
+            for z in list(self._heads(y)):
                 if z in seen:
                     continue
                 seen.add(z)
@@ -114,10 +151,8 @@ class PebbleGame:
                     w = z
                     while w != x:
                         p = parent[w]
-                        out[p].remove(w)
-                        inn[w].remove(p)
-                        out[w].append(p)
-                        inn[p].append(w)
+                        self._remove_edge(p, w)
+                        self.out[w].append(p)
                         w = p
                     peb[x] += 1
                     return True
@@ -126,9 +161,8 @@ class PebbleGame:
 
     def add_edge(self, u: int, v: int) -> bool:
         """Try to insert the edge ``u v``; True if accepted (independent)."""
+        u, v = self.find(u), self.find(v)
         if u == v:
-            return False
-        if self.comp[u] == self.comp[v]:
             return False
         k, peb = self.k, self.pebbles
         while peb[u] < k:
@@ -137,54 +171,75 @@ class PebbleGame:
         while peb[u] + peb[v] < k + 1:
             if not self._find_pebble(v, u):
                 return False
-        if peb[u] == 0:  # pragma: no cover - impossible: u has k >= 1 pebbles or v has k + 1
+        if peb[u] == 0:  # pragma: no cover - impossible: u holds k >= 1 pebbles or v holds k + 1
             u, v = v, u
         peb[u] -= 1
         self.out[u].append(v)
-        self.inn[v].append(u)
         self.accepted += 1
         if peb[u] + peb[v] == k:
             self._detect_component(u, v)
         return True
 
     def _detect_component(self, u: int, v: int) -> None:
-        out, peb = self.out, self.pebbles
+        peb = self.pebbles
         reach = {u, v}
         stack = [u, v]
         while stack:
             y = stack.pop()
-            for z in out[y]:
+            for z in self._heads(y):
                 if z not in reach:
                     if peb[z] > 0:
                         return          # a free pebble outside u, v: no new component
                     reach.add(z)
                     stack.append(z)
-        # reach is closed under out-edges and holds exactly k pebbles: it is tight.
-        # Grow it by vertices without free pebbles whose out-edges all stay inside.
-        inn = self.inn
-        queue = list(reach)
-        while queue:
-            z = queue.pop()
-            for y in inn[z]:
-                if y in reach or peb[y] > 0:
-                    continue
-                if all(w in reach for w in out[y]):
-                    reach.add(y)
-                    queue.append(y)
-        self._merge(reach)
+        # reach is closed under out-edges and holds exactly k free pebbles: it is tight.
+        self._contract(reach)
 
-    def _merge(self, vertices: set[int]) -> None:
-        labels = {self.comp[x] for x in vertices}
-        new = min(labels)
-        group: list[int] = []
-        for lab in labels:
-            group.extend(self.members.pop(lab))
-        for x in group:
-            self.comp[x] = new
-        self.members[new] = group
+    def _contract(self, vertices: set[int]) -> None:
+        """Merge a tight, out-closed vertex set into one vertex with ``k`` free pebbles."""
+        r = max(vertices, key=lambda x: len(self.members[x]))
+        group = self.members[r]
+        for x in vertices:
+            self.out[x] = []                 # every out-edge of the set is internal
+            if x != r:
+                group.extend(self.members.pop(x))
+                self.pebbles[x] = 0
+                self.rep[x] = r
+        self.pebbles[r] = self.k
+        self._expanded = False
+
+    def _expand(self) -> None:
+        """Add to each component the vertices without free pebbles whose edges all point into it.
+
+        Such a vertex ``y`` makes the set larger and still tight (it brings no
+        pebble and no out-edge); repeat until nothing changes.  Done once, when
+        the components are asked for.
+        """
+        if self._expanded:
+            return
+        reps = [v for v in range(self.n) if self.rep[v] == v]
+        tails: dict[int, list[int]] = {}
+        for y in reps:
+            for z in self._heads(y):
+                tails.setdefault(z, []).append(y)
+        queue = [r for r in reps if len(self.members[r]) > 1]
+        while queue:
+            r = self.find(queue.pop())
+            for y in tails.get(r, []):
+                y = self.find(y)
+                if y == r or self.pebbles[y] > 0:
+                    continue
+                if all(z == r for z in self._heads(y)):
+                    self._contract({r, y})
+                    r = self.find(r)
+                    queue.append(r)
+                    for z in list(tails.pop(y, [])):
+                        tails.setdefault(r, []).append(z)
+        self._expanded = True
 
     def components(self) -> list[list[int]]:
         """Rigid components with two or more vertices (sorted vertex lists)."""
+        self._expand()
         return sorted(sorted(g) for g in self.members.values() if len(g) > 1)
 
 
