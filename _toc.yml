@@ -6,6 +6,7 @@ root: book/intro
 chapters:
 # --- chapters ---
 - file: book/grubler
+- file: book/analyze_your_own
 # --- back matter (keep last) ---
 - file: book/api
 - file: book/bibliography
