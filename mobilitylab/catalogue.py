@@ -47,7 +47,6 @@ CATALOGUE: dict[str, Entry] = {}
 # Modules that add entries when imported (kept lazy so importing the catalogue is cheap).
 PROVIDERS: list[str] = []
 PROVIDERS.append("mobilitylab.bricard")
-PROVIDERS.append("mobilitylab.tilings")
 PROVIDERS.append("mobilitylab.bricard_line")
 
 
