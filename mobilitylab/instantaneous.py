@@ -36,6 +36,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg
@@ -213,10 +214,18 @@ class InstantaneousResult:
     self_stresses: list[dict[str, np.ndarray]] | None
     idle: int
     idle_bodies: dict[str, int]
-    motions: np.ndarray
     rtol: float
     singular_values: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     system: LoopSystem | None = field(repr=False, default=None)
+
+    @cached_property
+    def motions(self) -> np.ndarray:
+        """Basis (columns) of the joint rates allowed at first order (computed on first use)."""
+        A = self.system.A
+        if A.shape[0] == 0:
+            return np.eye(A.shape[1])
+        _, _, vt = np.linalg.svd(A, full_matrices=True)
+        return vt[self.rank:].T.copy()
 
 
 def _intersection_basis(spans: list[np.ndarray], D: int, rtol: float) -> np.ndarray:
@@ -319,19 +328,18 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
     grub = grubler_of(mechanism)
     if self_stress is None:
         self_stress = rows <= SELF_STRESS_MAX_ROWS
+    U = np.zeros((rows, rows))
     if rows == 0:
         s = np.zeros(0)
-        rank = 0
-        motions = np.eye(cols)
-        U = np.zeros((0, 0))
+    elif self_stress:
+        U, s, _ = np.linalg.svd(A, full_matrices=True)
     else:
-        U, s, Vt = np.linalg.svd(A, full_matrices=bool(self_stress) or rows < cols)
-        rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
-        motions = Vt[rank:].T
+        s = np.linalg.svd(A, compute_uv=False)
+    rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
     mobility = cols - rank
     dependent: list[str] = []
     if rows > rank:
-        _, _, piv = scipy.linalg.qr(A.T, mode="economic", pivoting=True)
+        _, piv = scipy.linalg.qr(A.T, mode="r", pivoting=True)
         dependent = [system.row_names[i] for i in sorted(piv[rank:])]
     stresses: list[dict[str, np.ndarray]] | None = None
     if self_stress:
@@ -358,5 +366,5 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
     return InstantaneousResult(mobility=mobility, defect=mobility - grub, grubler=grub, rank=rank,
                                rows=rows, sum_f=cols, dependent_rows=dependent,
                                self_stresses=stresses, idle=idle,
-                               idle_bodies=idle_bodies, motions=motions, rtol=rtol,
+                               idle_bodies=idle_bodies, rtol=rtol,
                                singular_values=s, system=system)
