@@ -439,6 +439,11 @@ def _correct(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, tol: floa
         norm = nr + float(np.linalg.norm(lin))
         best = min(best, norm)
         if nr <= tol and float(np.linalg.norm(lin)) <= tol:
+            # one more (quadratically convergent) step polishes the configuration to round-off
+            dx = np.linalg.lstsq(np.vstack([J, M.T]), -np.concatenate([r, lin]), rcond=None)[0]
+            r2 = float(np.linalg.norm(sm.eval(x + dx)[0]))
+            if r2 < nr:
+                return True, x + dx, r2, it + 1
             return True, x, nr, it
         history.append(norm)
         if it >= 6 and norm > 0.5 * history[-4]:

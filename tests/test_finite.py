@@ -1,0 +1,405 @@
+"""Tests of mobilitylab.finite: loop closure model, second-order test, finite mobility and motions."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mobilitylab.finite as finite_mod
+from mobilitylab.analysis import analyze
+from mobilitylab.catalogue import build, entries
+from mobilitylab.errors import MechanismError
+from mobilitylab.finite import LoopModel, finite_mobility, finite_motion
+from mobilitylab.instantaneous import instantaneous_mobility, loop_system
+from mobilitylab.kinematics import group
+from mobilitylab.model import Joint, Mechanism
+
+ROOT = Path(__file__).resolve().parents[1]
+SHAKY = "shaky (infinitesimally mobile only)"
+
+
+# --------------------------------------------------------------------------- mechanisms built here
+def planar(joints, **kw):
+    return Mechanism([Joint("R", (a, b), point=p) for a, b, p in joints], motion="planar", **kw)
+
+
+def two_bars(middle=(1.0, 0.0)):
+    """Two bars pinned end to end between the fixed points (0, 0) and (2, 0)."""
+    return planar([("frame", "bar1", (0, 0)), ("bar1", "bar2", middle), ("bar2", "frame", (2, 0))])
+
+
+def triangles(lengths):
+    """A fixed triangle and a moving one joined by three parallel (vertical) bars."""
+    base = [(0.0, 0.0), (1.0, 0.5), (3.0, -0.2)]
+    J = []
+    for i, (g, l) in enumerate(zip(base, lengths)):
+        J += [("frame", f"bar{i}", g), (f"bar{i}", "top", (g[0], g[1] + l))]
+    return planar(J)
+
+
+def six_r(axes):
+    bodies = [str(i) for i in range(6)]
+    return Mechanism([Joint("R", (bodies[i], bodies[(i + 1) % 6]), name=f"joint {i + 1}", point=p, axis=u)
+                      for i, (p, u) in enumerate(axes)], ground="0")
+
+
+def trihedral_bricard():
+    """Sect. 4.2.4 in the cube configuration (unit cube, P at the origin): the chain of
+    body edges (4.11) is -e2, -e3, e1, e2, e3, -e1; joint i turns about e1, e2, e3, e1, e2, e3;
+    phi4 and phi5 count positive for left-handed turns, so their axes point along -e1, -e2."""
+    return six_r([((0, -1, 0), (1, 0, 0)), ((0, -1, -1), (0, 1, 0)), ((1, -1, -1), (0, 0, 1)),
+                  ((1, 0, -1), (-1, 0, 0)), ((1, 0, 0), (0, -1, 0)), ((0, 0, 0), (0, 0, 1))])
+
+
+def line_symmetric_bricard():
+    """Sect. 4.2.5 in the cube configuration: edges (4.26) e1, e3, -e1, -e2, -e3, e2 are the
+    joint axes (4.28), phi3, phi5, phi6 counted positive for left-handed turns."""
+    return six_r([((0, 0, 0), (1, 0, 0)), ((1, 0, 0), (0, 0, 1)), ((1, 0, 1), (-1, 0, 0)),
+                  ((0, 0, 1), (0, 1, 0)), ((0, -1, 1), (0, 0, -1)), ((0, -1, 0), (0, -1, 0))])
+
+
+def generic_six_r(seed=11):
+    rng = np.random.default_rng(seed)
+    return six_r([(rng.normal(size=3), rng.normal(size=3)) for _ in range(6)])
+
+
+def catalogue_with_geometry():
+    out = []
+    for name, e in entries().items():
+        m = e.builder()
+        if m.has_geometry and not any(j.type == "lines" for j in m.joints):
+            out.append(name)
+    return out
+
+
+# --------------------------------------------------------------------------- the loop model
+@pytest.mark.parametrize("name", catalogue_with_geometry())
+def test_jacobian_at_zero_is_the_instantaneous_loop_matrix(name):
+    m = build(name)
+    model = LoopModel(m)
+    A = loop_system(m).A
+    J = model.jacobian(np.zeros(model.nvars))
+    assert J.shape == A.shape
+    assert np.allclose(J, A, atol=1e-12)
+    # and the residual's own derivative (central differences) agrees
+    h = 1e-6
+    fd = np.column_stack([(model.residual(h * e) - model.residual(-h * e)) / (2 * h)
+                          for e in np.eye(model.nvars)])
+    assert np.allclose(fd, A, atol=1e-7)
+
+
+@pytest.mark.parametrize("m", [trihedral_bricard(), build("Stewart platform (UPS legs)"), triangles((1, 2, 1.5)),
+                               build("spherical four-bar")], ids=["bricard", "stewart", "triangles", "spherical"])
+def test_jacobian_is_the_velocity_of_the_loop_poses_anywhere(m):
+    """Away from the closed configurations, the Jacobian is d(E) E^-1 (fixed-frame velocity)."""
+    model = LoopModel(m)
+    g = group(m.motion)
+    rng = np.random.default_rng(2)
+    q = 0.3 * rng.normal(size=model.nvars)
+    J = model.jacobian(q)
+    h = 1e-6
+    T = model._evaluate(q, jacobian=False)
+    for i in range(model.nvars):
+        dq = np.zeros(model.nvars)
+        dq[i] = h
+        col = []
+        for l, c in enumerate(model.chords):
+            p = m.pairs[c]
+            E = {}
+            for s in (1, -1):
+                _, _, poses, joints = model._evaluate(q + s * dq, jacobian=False)
+                E[s] = poses[p.b] @ g.inverse(poses[p.a] @ joints[c][0])
+            col.append(model.scale * g.log(E[1] @ g.inverse(E[-1])) / (2 * h))
+        assert np.allclose(np.concatenate(col), J[:, i], atol=1e-6)
+    assert T[0].shape == (model.nrows,)
+
+
+@pytest.mark.parametrize("m", [build("Bennett linkage"), two_bars(), triangles((1, 2, 1.5)), trihedral_bricard(),
+                               build("Stewart platform (UPS legs)"), build("spherical four-bar as spatial")],
+                         ids=["bennett", "two bars", "triangles", "bricard", "stewart", "spherical"])
+def test_second_derivative_matches_finite_differences(m):
+    model = LoopModel(m)
+    rng = np.random.default_rng(8)
+    for _ in range(3):
+        v = rng.normal(size=model.nvars)
+        h = 1e-3
+        fd = (model.residual(h * v) + model.residual(-h * v)) / h ** 2
+        H = model.second_derivative(v)
+        assert np.allclose(fd, H, atol=1e-4 * max(1.0, np.abs(H).max()))
+
+
+def test_lines_joints_have_no_configuration_model():
+    with pytest.raises(MechanismError, match="contact surfaces"):
+        LoopModel(build("five-point contact"))
+
+
+def test_no_geometry_is_an_error():
+    m = Mechanism([Joint("R", ("a", "b")), Joint("R", ("b", "c")), Joint("R", ("c", "a"))], motion="planar")
+    with pytest.raises(MechanismError, match="geometry"):
+        finite_mobility(m)
+
+
+# --------------------------------------------------------------------------- known results
+@pytest.mark.parametrize("m", [build("planar four-bar"), build("Bennett linkage"), build("Sarrus linkage"),
+                               trihedral_bricard(), line_symmetric_bricard(), triangles((1, 1, 1)),
+                               build("revolute loop"), build("two systems sharing the fixed body"),
+                               build("parallelogram with a redundant link"), build("planar four-bar as spatial")],
+                         ids=["four-bar", "bennett", "sarrus", "trihedral bricard", "line-symmetric bricard",
+                              "equal parallel bars", "7R", "two systems", "parallelogram", "four-bar spatial"])
+def test_mobile_with_one_freedom(m):
+    r = finite_mobility(m)
+    assert (r.instantaneous, r.mobility, r.verdict) == (1, 1, "mobile")
+    assert all(k == r.rank for k in r.path_ranks) and len(r.path_ranks) >= 1
+
+
+def test_overconstrained_ones_are_decided_by_continuation_not_by_regularity():
+    for m in (build("Bennett linkage"), build("Sarrus linkage"), trihedral_bricard()):
+        r = finite_mobility(m)
+        assert r.method == "slicing and continuation"
+        assert np.allclose(r.second_order_forms, 0, atol=1e-10)
+        assert len(r.path_ranks) == 1 + 1 + 4        # start, slice solution, four continuation steps
+
+
+def test_generic_six_r_is_rigid():
+    r = finite_mobility(generic_six_r())
+    assert (r.instantaneous, r.mobility, r.verdict) == (0, 0, "rigid")
+
+
+def test_collinear_bars_are_shaky_and_bent_bars_rigid():
+    r = finite_mobility(two_bars())
+    assert (r.instantaneous, r.mobility, r.verdict) == (1, 0, SHAKY)
+    assert r.method == "second order (prestress stable)" and r.prestress_margin > 0.1
+    r = finite_mobility(two_bars(middle=(1.0, 0.4)))
+    assert (r.instantaneous, r.mobility, r.verdict) == (0, 0, "rigid")
+
+
+def test_parallel_bars_of_different_lengths_are_shaky():
+    r = finite_mobility(triangles((1.0, 2.0, 1.5)))
+    assert (r.instantaneous, r.mobility, r.verdict) == (1, 0, SHAKY)
+    r = finite_mobility(triangles((1.0, 1.0, 1.0)))
+    assert (r.instantaneous, r.mobility, r.verdict) == (1, 1, "mobile")
+
+
+@pytest.mark.parametrize("m, expected", [(two_bars(), 0), (triangles((1.0, 2.0, 1.5)), 0),
+                                         (triangles((1.0, 1.0, 1.0)), 1), (build("Bennett linkage"), 1)],
+                         ids=["two bars", "unequal bars", "equal bars", "bennett"])
+def test_slicing_alone_agrees_with_the_second_order_test(monkeypatch, m, expected):
+    monkeypatch.setattr(finite_mod, "_prestress", lambda Qs, rng: (-1.0, None))
+    r = finite_mobility(m)
+    assert r.method == "slicing and continuation"
+    assert r.mobility == expected
+    assert any(s["found"] for s in r.slices) == (expected > 0)
+
+
+def test_serial_arm_tree():
+    r = finite_mobility(build("serial arm (tree)"))
+    assert (r.instantaneous, r.mobility, r.verdict) == (6, 6, "mobile")
+
+
+def test_flat_parallelogram_is_a_bifurcation():
+    """All four pins on a line: two first-order motions, but only one-parameter branches."""
+    m = planar([("frame", "l1", (0, 0)), ("l1", "l2", (1, 0)), ("l2", "l3", (3, 0)), ("l3", "frame", (2, 0))])
+    r = finite_mobility(m)
+    assert (r.instantaneous, r.mobility, r.verdict) == (2, 1, "singular (rank changes)")
+    assert max(r.path_ranks) > r.rank
+
+
+def test_four_bar_next_to_collinear_bars_is_partly_shaky():
+    m = planar([("frame", "c", (0, 0)), ("c", "k", (0.4, 0.8)), ("k", "r", (2.1, 1.3)), ("r", "frame", (2.5, 0)),
+                ("frame", "b1", (5, 0)), ("b1", "b2", (6, 0)), ("b2", "frame", (7, 0))])
+    r = finite_mobility(m)
+    assert (r.instantaneous, r.mobility, r.verdict) == (2, 1, "singular (rank changes)")
+
+
+@pytest.mark.parametrize("name", [n for n, e in entries().items() if e.expected.get("finite") is not None])
+def test_catalogue_expected_finite(name):
+    e = entries()[name]
+    r = finite_mobility(build(name))
+    assert r.mobility == e.expected["finite"], (name, r.verdict)
+    if "instantaneous" in e.expected:
+        assert r.instantaneous == e.expected["instantaneous"]
+
+
+def test_lines_are_unavailable():
+    r = finite_mobility(build("five-point contact"))
+    assert r.mobility is None and r.verdict.startswith("unavailable") and "contact surfaces" in r.verdict
+    assert r.instantaneous == 1
+    out = analyze(build("five-point contact"))
+    assert out["finite"] is None and out["verdict"].startswith("unavailable")
+
+
+def test_analyze_reports_finite_and_verdict():
+    out = analyze(two_bars(), only=["finite"])
+    assert out["finite"] == 0 and out["verdict"] == SHAKY
+
+
+# --------------------------------------------------------------------------- the command line
+def mechanism_file(path, motion, joints):
+    path.write_text(json.dumps({"motion": motion, "joints": joints}))
+    return path
+
+
+def cli_json(path):
+    proc = subprocess.run([sys.executable, "-m", "mobilitylab", "analyze", str(path), "--json"],
+                          capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def test_cli_shaky_and_rigid_bars(tmp_path):
+    straight = mechanism_file(tmp_path / "straight.json", "planar", [
+        {"type": "R", "bodies": ["frame", "bar1"], "point": [0, 0]},
+        {"type": "R", "bodies": ["bar1", "bar2"], "point": [1, 0]},
+        {"type": "R", "bodies": ["bar2", "frame"], "point": [2, 0]}])
+    out = cli_json(straight)
+    assert (out["instantaneous"], out["finite"], out["verdict"]) == (1, 0, SHAKY)
+    bent = mechanism_file(tmp_path / "bent.json", "planar", [
+        {"type": "R", "bodies": ["frame", "bar1"], "point": [0, 0]},
+        {"type": "R", "bodies": ["bar1", "bar2"], "point": [1, 0.3]},
+        {"type": "R", "bodies": ["bar2", "frame"], "point": [2, 0]}])
+    out = cli_json(bent)
+    assert (out["instantaneous"], out["finite"], out["verdict"]) == (0, 0, "rigid")
+
+
+def test_cli_triangles_and_bennett(tmp_path):
+    for lengths, expected in [((1, 2, 1.5), (1, 0, SHAKY)), ((1, 1, 1), (1, 1, "mobile"))]:
+        base = [(0.0, 0.0), (1.0, 0.5), (3.0, -0.2)]
+        joints = []
+        for i, (g, l) in enumerate(zip(base, lengths)):
+            joints += [{"type": "R", "bodies": ["frame", f"bar{i}"], "point": list(g)},
+                       {"type": "R", "bodies": [f"bar{i}", "top"], "point": [g[0], g[1] + l]}]
+        out = cli_json(mechanism_file(tmp_path / f"tri{lengths[1]}.json", "planar", joints))
+        assert (out["instantaneous"], out["finite"], out["verdict"]) == expected
+    m = build("Bennett linkage")
+    joints = [{"type": "R", "bodies": list(j.bodies), "point": np.asarray(j.point).tolist(),
+               "axis": np.asarray(j.axis).tolist()} for j in m.joints]
+    out = cli_json(mechanism_file(tmp_path / "bennett.json", "spatial", joints))
+    assert (out["grubler"], out["instantaneous"], out["finite"], out["verdict"]) == (-2, 1, 1, "mobile")
+
+
+# --------------------------------------------------------------------------- finite motions
+def test_bennett_motion_keeps_bennetts_angle_relations():
+    """Along the motion theta3 = -theta1, theta4 = -theta2 and tan(t1/2) tan(t2/2) stays constant."""
+    m = build("Bennett linkage")
+    path = finite_motion(m, steps=30, step=0.05)
+    assert path.stopped is None and len(path) == 31
+    q = path.q
+    assert np.allclose(q[:, 2], -q[:, 0], atol=1e-9) and np.allclose(q[:, 3], -q[:, 1], atol=1e-9)
+    alpha, theta, a, b = 0.5, 0.7, 1.0, 1.6
+    beta = np.arcsin(b * np.sin(alpha) / a)
+    theta2 = 2 * np.arctan(np.sin((beta + alpha) / 2) / np.sin((beta - alpha) / 2) / np.tan(theta / 2))
+    k = np.tan((theta + q[:, 0]) / 2) * np.tan((theta2 + q[:, 1]) / 2)
+    assert np.allclose(k, k[0], rtol=1e-9)
+    assert path.distance() == pytest.approx(30 * 0.05, rel=1e-6)
+    assert abs(q[-1, 0]) > 0.3                                   # a finite motion, not a wiggle
+    assert set(path.mobilities) == {1} and max(path.residuals) < 1e-8
+
+
+def test_trihedral_bricard_motion_follows_the_book():
+    path = finite_motion(trihedral_bricard(), steps=12, step=0.05)
+    q = path.q
+    assert path.stopped is None
+    # (4.20) and (4.22)
+    assert np.allclose(q[:, 2], q[:, 0], atol=1e-9) and np.allclose(q[:, 4], q[:, 0], atol=1e-9)
+    assert np.allclose(q[:, 3], q[:, 1], atol=1e-9)
+    assert np.allclose(np.sin(q[:, 1]), np.sin(q[:, 0]) / (1 - np.sin(q[:, 0])), atol=1e-9)
+
+
+def test_line_symmetric_bricard_motion_follows_the_book():
+    path = finite_motion(line_symmetric_bricard(), steps=12, step=0.05)
+    q = path.q
+    c1, s1, c2, s2 = np.cos(q[:, 0]), np.sin(q[:, 0]), np.cos(q[:, 1]), np.sin(q[:, 1])
+    assert np.allclose(q[:, 3], -q[:, 0], atol=1e-9)           # (4.32)
+    assert np.allclose(q[:, 4], q[:, 1], atol=1e-9)
+    assert np.allclose(q[:, 5], -q[:, 2], atol=1e-9)
+    assert np.allclose(c2 + c1 * s2, 1 - s1, atol=1e-9)         # (4.35)
+    c3 = (c1 - s2) / (1 - c1 * s2)                              # (4.34)
+    assert np.allclose(np.cos(q[:, 2]), c3, atol=1e-9)
+
+
+def test_moved_four_bar_keeps_its_link_lengths():
+    m = build("planar four-bar")
+    path = finite_motion(m, steps=20, step=0.05)
+    assert path.stopped is None
+    pts0 = np.array([j.point for j in m.joints], float)
+    lengths0 = np.linalg.norm(np.roll(pts0, -1, axis=0) - pts0, axis=1)
+    moved = path.mechanism(20)
+    pts = np.array([j.point for j in moved.joints], float)
+    assert np.allclose(np.linalg.norm(np.roll(pts, -1, axis=0) - pts, axis=1), lengths0, atol=1e-9)
+    assert np.allclose(pts[[0, 3]], pts0[[0, 3]])               # the frame pivots stay
+    assert not np.allclose(pts[1], pts0[1], atol=1e-2)          # the crank pin moved
+    poses = path.poses(20)
+    assert np.allclose(poses["frame"], np.eye(3))
+    # the coupler's pose carries its reference pins to the moved ones
+    for k in (1, 2):
+        assert np.allclose((poses["coupler"] @ [*pts0[k], 1.0])[:2], pts[k], atol=1e-9)
+
+
+@pytest.mark.parametrize("m", [build("Bennett linkage"), build("Sarrus linkage"), trihedral_bricard(),
+                               build("Stewart platform (UPS legs)"), build("spherical four-bar")],
+                         ids=["bennett", "sarrus", "bricard", "stewart", "spherical"])
+def test_moved_mechanism_has_the_moved_twists(m):
+    """The loop matrix of the moved mechanism is the model's Jacobian there (unscaled)."""
+    path = finite_motion(m, steps=6, step=0.05)
+    assert path.stopped is None
+    model = path.model
+    moved = path.mechanism(len(path) - 1)
+    J = model.jacobian(path.q[-1])
+    sys_ = loop_system(moved)
+    D = m.D
+    unscale_J = np.tile(model.scale, len(model.chords))[:, None]
+    unscale_A = np.tile(sys_.scale, len(model.chords))[:, None]
+    Ju, Au = J / unscale_J, sys_.A / unscale_A
+    for k, p in enumerate(m.pairs):
+        cols = [i for i, (kk, _) in enumerate(model.columns) if kk == k]
+        if m.joints[p.index].type == "S":
+            # a moved ball joint is given by its point: same freedoms, another basis
+            coef = np.linalg.lstsq(Ju[:, cols], Au[:, cols], rcond=None)[0]
+            assert np.allclose(Ju[:, cols] @ coef, Au[:, cols], atol=1e-8)
+        else:
+            assert np.allclose(Ju[:, cols], Au[:, cols], atol=1e-8), p.label
+    inst = instantaneous_mobility(moved)
+    assert inst.mobility == path.mobilities[-1]
+    assert D in (3, 6)
+
+
+def test_sarrus_top_plate_moves_on_a_straight_line():
+    m = build("Sarrus linkage")
+    path = finite_motion(m, steps=10, step=0.05)
+    tops = np.array([path.poses(i)["top"] for i in range(len(path))])
+    assert np.allclose(tops[:, :3, :3], np.eye(3), atol=1e-9)   # pure translation
+    d = tops[:, :3, 3]
+    assert np.allclose(d[:, :2], 0, atol=1e-9) and abs(d[-1, 2]) > 0.05
+
+
+def test_shaky_motion_stops_at_once_and_rigid_has_none():
+    path = finite_motion(two_bars())
+    assert len(path) == 1 and "no assembled configuration" in path.stopped
+    path = finite_motion(two_bars(middle=(1, 0.5)))
+    assert len(path) == 1 and "rigid" in path.stopped
+
+
+def test_motion_direction():
+    m = build("planar four-bar")
+    fwd = finite_motion(m, steps=3, step=0.05)
+    back = finite_motion(m, steps=3, step=0.05, direction=-fwd.q[1])
+    assert np.allclose(back.q[1], -fwd.q[1], atol=1e-3)
+    with pytest.raises(MechanismError, match="4 joint variables"):
+        finite_motion(m, direction=[1, 0])
+
+
+def test_slides_are_measured_in_length_scales():
+    """A slider-crank, scaled by 100: the same angles, slides 100 times longer."""
+    def slider_crank(s):
+        return Mechanism([Joint("R", ("frame", "crank"), point=(0, 0)),
+                          Joint("R", ("crank", "rod"), point=(0.3 * s, 0.4 * s)),
+                          Joint("R", ("rod", "slider"), point=(1.2 * s, 0)),
+                          Joint("P", ("slider", "frame"), axis=(1, 0))], motion="planar")
+    p1 = finite_motion(slider_crank(1.0), steps=5, step=0.05)
+    p100 = finite_motion(slider_crank(100.0), steps=5, step=0.05)
+    assert np.allclose(p100.q[:, :3], p1.q[:, :3], atol=1e-9)
+    assert np.allclose(p100.q[:, 3], 100 * p1.q[:, 3], atol=1e-7)
+    assert finite_mobility(slider_crank(100.0)).mobility == 1
