@@ -402,6 +402,21 @@ class Mechanism:
         Optional explicit list of bodies (fixes their order); each must be used
         by a joint.
 
+    Attributes
+    ----------
+    bodies : list of str
+        Body names in order of first appearance (or as given).
+    joints : list of Joint
+        The joints as given.
+    pairs : list of PairJoint
+        The joints between exactly two bodies, shared pins expanded.
+    ground : str
+        The fixed body.
+    D : int
+        Freedoms of one free body: 6 (spatial) or 3 (planar, spherical).
+    has_geometry : bool
+        True if every joint has its geometry.
+
     Raises
     ------
     MechanismError
