@@ -186,8 +186,8 @@ def phi2_branch(phi1: float, branch: int) -> float:
         If ``branch`` is not 1 or 2, or if phi1 lies outside
         ``[PHI1_MIN, PHI1_MAX]`` (mod 2 pi), where phi2 is not real.
 
-    >>> round(np.degrees(phi2_branch(0.0, 1)), 9), round(np.degrees(phi2_branch(0.0, 2)), 9)
-    (90.0, 0.0)
+    >>> [round(float(np.degrees(phi2_branch(0.0, k))), 9) for k in (1, 2)]
+    [90.0, 0.0]
     """
     if branch not in (1, 2):
         raise MechanismError(f"assembly branch must be 1 or 2, got {branch!r}")
@@ -207,7 +207,7 @@ def phi2_branch(phi1: float, branch: int) -> float:
 def phi3_from(phi1: float, phi2: float, other_phi2: float | None = None) -> float:
     """phi3 from (4.34); where ``1 - c1 s2`` vanishes, from (4.38) with the other branch's phi2.
 
-    >>> round(np.degrees(phi3_from(np.radians(30), phi2_branch(np.radians(30), 2))), 3)
+    >>> round(float(np.degrees(phi3_from(np.radians(30), phi2_branch(np.radians(30), 2)))), 3)
     18.686
     """
     s1, c1, s2, c2 = np.sin(phi1), np.cos(phi1), np.sin(phi2), np.cos(phi2)
@@ -222,7 +222,7 @@ def phi3_from(phi1: float, phi2: float, other_phi2: float | None = None) -> floa
 def joint_angles(phi1: float, branch: int = 2) -> np.ndarray:
     """All six joint angles (radians) at ``phi1`` on ``branch``: (4.37), (4.34)/(4.38), (4.32).
 
-    >>> np.round(np.degrees(joint_angles(0.0, 1)), 9).tolist()
+    >>> (np.round(np.degrees(joint_angles(0.0, 1)), 9) + 0.0).tolist()
     [0.0, 90.0, -90.0, 0.0, 90.0, 90.0]
     """
     phi2 = phi2_branch(phi1, branch)
@@ -309,9 +309,14 @@ def symmetry_line(config: ChainConfiguration) -> tuple[np.ndarray, np.ndarray]:
     The midpoints of ``Q_i Q_(i+3)`` lie on the line and the line is
     orthogonal to every ``Q_(i+3) - Q_i``.
 
+    In the cube position it is the diagonal of the bottom square through P,
+    lifted by half an edge (Sect. 4.2.5):
+
     >>> p, d = symmetry_line(configuration(np.zeros(6)))
-    >>> np.round(p, 12).tolist(), np.round(abs(d[0]), 12) == np.round(abs(d[1]), 12)
-    ([0.5, -0.5, 0.5], True)
+    >>> (np.round(np.abs(d), 12) == np.round(np.sqrt(0.5), 12)).tolist()
+    [True, True, False]
+    >>> float(np.round(np.linalg.norm(np.cross(p - [0, 0, 0.5], d)), 12))
+    0.0
     """
     Q = config.points
     diffs = np.array([Q[i + 3] - Q[i] for i in range(3)])
@@ -405,7 +410,8 @@ def continue_motion(phi: Sequence[float], steps: int = 400, h: float = 0.02, dir
     Predictor: a step ``h`` (radians, Euclidean in angle space) along the
     null vector of the 12 x 6 Jacobian of :func:`closure_residual` (finite
     differences, step 1e-7), oriented like the previous step; corrector:
-    Gauss-Newton back onto the loop (residual below 1e-13).  Stops early if
+    Gauss-Newton back onto the loop with the pseudo-inverse of the five
+    largest singular values (residual below 1e-13).  Stops early if
     the Jacobian has more than one null vector (rank test, singular values
     below 1e-6 of the largest).
 
@@ -442,7 +448,9 @@ def continue_motion(phi: Sequence[float], steps: int = 400, h: float = 0.02, dir
             f = closure_residual(y, reversed_joint)
             if np.abs(f).max() < 1e-13:
                 break
-            y = y - np.linalg.lstsq(jac(y), f, rcond=None)[0]
+            u, sv, w = np.linalg.svd(jac(y), full_matrices=False)
+            # pseudo-inverse without the (near-)null direction along the motion
+            y = y - w[:5].T @ ((u[:, :5].T @ f) / sv[:5])
         prev = t
         x = y
         path.append(x.copy())
