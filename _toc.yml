@@ -7,6 +7,7 @@ chapters:
 # --- chapters ---
 - file: book/grubler
 - file: book/analyze_your_own
+- file: book/tilings
 # --- back matter (keep last) ---
 - file: book/api
 - file: book/bibliography
