@@ -133,6 +133,7 @@ from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
+import scipy.linalg
 
 from .errors import MechanismError
 from .instantaneous import DEFAULT_RTOL, instantaneous_mobility, scale_vector
@@ -225,6 +226,15 @@ class LoopModel:
         self.order = [b for b in self.parent if self.parent[b][1] is not None]
         self._sequences = [self._loop_sequence(c) for c in self.chords]
 
+        def tree_path(body: str) -> list[int]:
+            ks = []
+            while self.parent[body][1] is not None:
+                ks.append(self.parent[body][1])
+                body = self.parent[body][0]
+            return ks
+
+        self._paths = [(tree_path(pairs[c].b), tree_path(pairs[c].a)) for c in self.chords]
+
     # ------------------------------------------------------------------ pieces
     def _joint(self, k: int, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Relative pose ``G`` of joint ``k`` and its twists ``Z`` (columns) in the frame of body ``a``."""
@@ -279,25 +289,20 @@ class LoopModel:
         if q.shape != (self.nvars,):
             raise MechanismError(f"expected {self.nvars} joint variables, got shape {q.shape}")
         T = {self.mechanism.ground: g.identity()}
-        Jb = {self.mechanism.ground: np.zeros((self.D, self.nvars))} if jacobian else None
+        cur: dict[int, np.ndarray] = {}      # fixed-frame twists of tree joints, signed child-from-parent
         joints = {}
         for y in self.order:
             x, k = self.parent[y]
             G, Z = self._joint(k, q)
             joints[k] = (G, Z)
-            c0, f = self.col_start[k], Z.shape[1]
             if pairs[k].b == y:
                 T[y] = T[x] @ G
                 if jacobian:
-                    J = Jb[x].copy()
-                    J[:, c0:c0 + f] = g.adjoint(T[x]) @ Z
-                    Jb[y] = J
+                    cur[k] = g.adjoint(T[x]) @ Z
             else:
                 T[y] = T[x] @ g.inverse(G)
                 if jacobian:
-                    J = Jb[x].copy()
-                    J[:, c0:c0 + f] = -(g.adjoint(T[y]) @ Z)
-                    Jb[y] = J
+                    cur[k] = -(g.adjoint(T[y]) @ Z)
         res = np.zeros(self.nrows)
         Jac = np.zeros((self.nrows, self.nvars)) if jacobian else None
         D = self.D
@@ -308,10 +313,19 @@ class LoopModel:
             E = T[p.b] @ g.inverse(T[p.a] @ G)
             res[D * l:D * (l + 1)] = self.scale * g.log(E)
             if jacobian:
-                Ja = Jb[p.a].copy()
-                c0, f = self.col_start[c], Z.shape[1]
-                Ja[:, c0:c0 + f] += g.adjoint(T[p.a]) @ Z
-                Jac[D * l:D * (l + 1)] = self.scale[:, None] * (Jb[p.b] - g.adjoint(E) @ Ja)
+                # d(E) E^-1 = xi_b - Ad_E (xi_a + Ad_{T_a} Z_c dq_c), xi = fixed-frame body velocities
+                Jl = np.zeros((D, self.nvars))
+                AdE = g.adjoint(E)
+                path_b, path_a = self._paths[l]
+                for k in path_b:
+                    c0 = self.col_start[k]
+                    Jl[:, c0:c0 + cur[k].shape[1]] += cur[k]
+                for k in path_a:
+                    c0 = self.col_start[k]
+                    Jl[:, c0:c0 + cur[k].shape[1]] -= AdE @ cur[k]
+                c0 = self.col_start[c]
+                Jl[:, c0:c0 + Z.shape[1]] -= AdE @ (g.adjoint(T[p.a]) @ Z)
+                Jac[D * l:D * (l + 1)] = self.scale[:, None] * Jl
         return res, Jac, T, joints
 
     # ------------------------------------------------------------------ public evaluation
@@ -337,18 +351,25 @@ class LoopModel:
         array([0., 0., 0.])
         """
         v = np.asarray(v, float)
-        out = np.zeros(self.nrows)
-        br = self.group.bracket
+        return self.second_order_forms(v[:, None])[:, 0, 0]
+
+    def second_order_forms(self, V: np.ndarray) -> np.ndarray:
+        """Symmetric second-derivative forms on the span of the columns of ``V``.
+
+        Returns ``S`` of shape ``(nrows, k, k)`` with
+        ``d^2/dt^2 residual(t V a) = sum_{alpha, beta} a_alpha a_beta S[:, alpha, beta]`` at ``t = 0``.
+        """
+        V = np.asarray(V, float)
+        k = V.shape[1]
         D = self.D
+        out = np.zeros((self.nrows, k, k))
         for l, (X, idx) in enumerate(self._sequences):
-            a = X * v[idx][:, None]
-            Y = np.zeros(D)
-            h = np.zeros(D)
-            for j in range(a.shape[0]):
-                if np.any(a[j]):
-                    h += br(Y, a[j])
-                Y += a[j]
-            out[D * l:D * (l + 1)] = self.scale * h
+            a = V[idx]                                        # (N, k) coefficients of each factor
+            Y = np.cumsum(a[:, :, None] * X[:, None, :], axis=0)
+            Y = np.concatenate([np.zeros((1, k, D)), Y[:-1]])  # sum over earlier factors, (N, k, D)
+            br = _brackets(self.mechanism.motion, Y, X[:, None, :])       # (N, k, D)
+            B = np.einsum("nad,nb->dab", br, a)
+            out[D * l:D * (l + 1)] = self.scale[:, None, None] * (B + B.transpose(0, 2, 1)) / 2
         return out
 
     # ------------------------------------------------------------------ moved geometry
@@ -399,10 +420,32 @@ class LoopModel:
 
 
 # --------------------------------------------------------------------------- numerics
-def _svd_rank(J: np.ndarray, rtol: float) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
-    U, s, Vt = np.linalg.svd(J, full_matrices=True)
+def _brackets(motion: str, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Lie brackets ``[A, B]`` of arrays of twists (last axis), broadcast like the
+    functions :func:`~mobilitylab.kinematics.bracket` and friends."""
+    A, B = np.broadcast_arrays(A, B)
+    if motion == "spatial":
+        w = np.cross(A[..., :3], B[..., :3])
+        v = np.cross(A[..., :3], B[..., 3:]) - np.cross(B[..., :3], A[..., 3:])
+        return np.concatenate([w, v], axis=-1)
+    if motion == "planar":
+        out = np.zeros(A.shape)
+        out[..., 1] = B[..., 0] * A[..., 2] - A[..., 0] * B[..., 2]
+        out[..., 2] = A[..., 0] * B[..., 1] - B[..., 0] * A[..., 1]
+        return out
+    return np.cross(A, B)
+
+
+def _svd_rank(J: np.ndarray, rtol: float, left: bool = False) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """Rank and SVD; the full ``U`` only when the left null space is wanted (``Vt`` is always complete)."""
+    U, s, Vt = np.linalg.svd(J, full_matrices=left or J.shape[0] < J.shape[1])
     rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
     return rank, U, s, Vt
+
+
+def _lstsq(G: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Minimum-norm least-squares step (complete orthogonal factorization, rank-revealing)."""
+    return scipy.linalg.lstsq(G, rhs, lapack_driver="gelsy", check_finite=False, cond=1e-12)[0]
 
 
 def _rank(J: np.ndarray, rtol: float) -> int:
@@ -423,8 +466,8 @@ class _Scaled:
         r, J, _, _ = self.model._evaluate(x * self.vs)
         return r, J * self.vs[None, :]
 
-    def H(self, a: np.ndarray) -> np.ndarray:
-        return self.model.second_derivative(a * self.vs)
+    def forms(self, V: np.ndarray) -> np.ndarray:
+        return self.model.second_order_forms(V * self.vs[:, None])
 
 
 def _correct(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, tol: float,
@@ -440,7 +483,7 @@ def _correct(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, tol: floa
         best = min(best, norm)
         if nr <= tol and float(np.linalg.norm(lin)) <= tol:
             # one more (quadratically convergent) step polishes the configuration to round-off
-            dx = np.linalg.lstsq(np.vstack([J, M.T]), -np.concatenate([r, lin]), rcond=None)[0]
+            dx = _lstsq(np.vstack([J, M.T]), -np.concatenate([r, lin]))
             r2 = float(np.linalg.norm(sm.eval(x + dx)[0]))
             if r2 < nr:
                 return True, x + dx, r2, it + 1
@@ -451,7 +494,7 @@ def _correct(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, tol: floa
         if not np.all(np.isfinite(x)) or np.linalg.norm(x) > radius:
             return False, x, nr, it
         G = np.vstack([J, M.T])
-        dx = np.linalg.lstsq(G, -np.concatenate([r, lin]), rcond=None)[0]
+        dx = _lstsq(G, -np.concatenate([r, lin]))
         x = x + dx
     r, _ = sm.eval(x)
     nr = float(np.linalg.norm(r))
@@ -642,7 +685,7 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     x0 = np.zeros(n)
     _, J0 = sm.eval(x0)
     if J0.size:
-        r0, U, s, Vt = _svd_rank(J0, rtol)
+        r0, U, s, Vt = _svd_rank(J0, rtol, left=True)
     else:
         r0, U, Vt = 0, np.zeros((0, 0)), np.eye(n)
     F = n - r0
@@ -664,15 +707,7 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     # second order
     W = U[:, r0:]
     c = W.shape[1]
-    Hs = np.array([[None] * F for _ in range(F)], dtype=object)
-    Qs = np.zeros((c, F, F))
-    diag = [W.T @ sm.H(V[:, i]) for i in range(F)]
-    for i in range(F):
-        Qs[:, i, i] = diag[i]
-        for j in range(i + 1, F):
-            mixed = 0.5 * (W.T @ sm.H(V[:, i] + V[:, j]) - diag[i] - diag[j])
-            Qs[:, i, j] = Qs[:, j, i] = mixed
-    del Hs
+    Qs = np.einsum("rc,rab->cab", W, sm.forms(V))
     out.second_order_forms = Qs
     margin, _ = _prestress(Qs, rng)
     out.prestress_margin = margin

@@ -129,6 +129,12 @@ def test_second_derivative_matches_finite_differences(m):
         fd = (model.residual(h * v) + model.residual(-h * v)) / h ** 2
         H = model.second_derivative(v)
         assert np.allclose(fd, H, atol=1e-4 * max(1.0, np.abs(H).max()))
+    # the forms on a subspace reproduce the second derivative along any of its vectors
+    V = rng.normal(size=(model.nvars, 3))
+    S = model.second_order_forms(V)
+    a = rng.normal(size=3)
+    assert np.allclose(np.einsum("rab,a,b->r", S, a, a), model.second_derivative(V @ a), atol=1e-12)
+    assert np.allclose(S, S.transpose(0, 2, 1))
 
 
 def test_lines_joints_have_no_configuration_model():
