@@ -48,6 +48,8 @@ CATALOGUE: dict[str, Entry] = {}
 PROVIDERS: list[str] = []
 PROVIDERS.append("mobilitylab.bricard")
 PROVIDERS.append("mobilitylab.bricard_line")
+PROVIDERS.append("mobilitylab.truss")
+PROVIDERS.append("mobilitylab.platform")
 
 
 def register(name: str, description: str, expected: dict[str, Any] | None = None,
