@@ -70,6 +70,8 @@ def joint_positions(mechanism: Mechanism) -> list[np.ndarray]:
     MechanismError
         If the mechanism is not planar or a joint lacks the geometry to draw it.
 
+    Examples
+    --------
     >>> from mobilitylab.model import Joint, Mechanism
     >>> slider_crank = Mechanism([
     ...     Joint("R", ("frame", "crank"), point=(0, 0)),
