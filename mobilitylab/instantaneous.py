@@ -36,6 +36,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 from functools import cached_property
 
 import numpy as np
@@ -47,6 +48,9 @@ from .model import Mechanism
 
 DEFAULT_RTOL = 1e-9
 """Relative tolerance on singular values for every rank decision."""
+
+DENSE_MAX_ENTRIES = 4_000_000
+"""Above this many loop-matrix entries (``D * loops * sum_f``, nominal) ``method="auto"`` goes sparse."""
 
 SELF_STRESS_MAX_ROWS = 1500
 """Above this many loop rows the self-stresses are not computed unless asked for."""
@@ -198,10 +202,12 @@ class InstantaneousResult:
         two-joint bodies, moves as one rigid piece while every other body
         stands still (a rod spinning between two balls); in total, and per
         group of bodies (keys like ``'rod1'`` or ``'cylinder1 + piston1'``).
-    motions
-        Basis (columns) of the joint rates allowed at first order.
     rtol
         Tolerance used for the rank decisions.
+    method
+        ``"dense"`` or ``"sparse"`` (see :func:`instantaneous_mobility`); the
+        sparse path leaves ``dependent_rows``, ``self_stresses`` and ``system``
+        at ``None`` and ``singular_values`` empty.
     """
 
     mobility: int
@@ -210,17 +216,21 @@ class InstantaneousResult:
     rank: int
     rows: int
     sum_f: int
-    dependent_rows: list[str]
+    dependent_rows: list[str] | None
     self_stresses: list[dict[str, np.ndarray]] | None
     idle: int
     idle_bodies: dict[str, int]
     rtol: float
     singular_values: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     system: LoopSystem | None = field(repr=False, default=None)
+    method: str = "dense"
+    _sparse_motions: Any = field(repr=False, default=None)
 
     @cached_property
     def motions(self) -> np.ndarray:
         """Basis (columns) of the joint rates allowed at first order (computed on first use)."""
+        if self.system is None:                      # sparse path: back substitution
+            return self._sparse_motions()
         A = self.system.A
         if A.shape[0] == 0:
             return np.eye(A.shape[1])
@@ -305,7 +315,7 @@ def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]
 
 
 def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
-                           self_stress: bool | None = None) -> InstantaneousResult:
+                           self_stress: bool | None = None, method: str = "auto") -> InstantaneousResult:
     """Rank-based mobility at the given geometry.
 
     Parameters
@@ -317,11 +327,27 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
     self_stress
         Compute the self-stresses (left null space).  Default: only when the
         loop matrix has at most :data:`SELF_STRESS_MAX_ROWS` rows.
+    method
+        ``"dense"``: SVD of the whole loop matrix (gives singular values,
+        dependent rows and self-stresses).  ``"sparse"``: banded elimination of
+        the body-twist constraints (:func:`sparse_rank`); it gives the same
+        ``mobility``, ``rank``, ``defect``, ``idle`` and ``motions`` (as a
+        subspace), but ``dependent_rows`` and ``self_stresses`` are ``None``,
+        ``singular_values`` is empty and ``system`` is ``None``.  ``"auto"``
+        (default): dense unless the loop matrix would exceed
+        :data:`DENSE_MAX_ENTRIES` entries, or self-stresses are asked for.
 
     Returns
     -------
     InstantaneousResult
     """
+    if method not in ("auto", "dense", "sparse"):
+        raise MechanismError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
+    if method == "auto":
+        size = mechanism.D * mechanism.loops * mechanism.sum_f
+        method = "sparse" if (size > DENSE_MAX_ENTRIES and not self_stress) else "dense"
+    if method == "sparse":
+        return _instantaneous_sparse(mechanism, rtol)
     system = loop_system(mechanism)
     A = system.A
     rows, cols = A.shape
@@ -368,3 +394,191 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
                                self_stresses=stresses, idle=idle,
                                idle_bodies=idle_bodies, rtol=rtol,
                                singular_values=s, system=system)
+
+
+# --------------------------------------------------------------------------- sparse path
+def _complement(S: np.ndarray, D: int) -> np.ndarray:
+    """Orthonormal rows spanning the complement of the row space of ``S`` (the joint's constraints)."""
+    if S.shape[0] == 0:
+        return np.eye(D)
+    _, sv, vt = np.linalg.svd(S)
+    r = int(np.sum(sv > 1e-12 * max(sv[0], 1.0)))
+    return vt[r:]
+
+
+@dataclass
+class SparseRank:
+    """Result of :func:`sparse_rank`: rank of the body-twist constraints and a null-space factory."""
+
+    rank: int
+    unknowns: int
+    rows: int
+    order: list[str]
+    steps: list[tuple]
+    tol: float
+
+
+def sparse_rank(mechanism: Mechanism, rtol: float = DEFAULT_RTOL) -> SparseRank:
+    """Rank of the body-twist constraints ``W_j (t_b - t_a) = 0`` by banded orthogonal elimination.
+
+    Every non-fixed body has an unknown twist ``t`` (``D`` numbers, scaled as in
+    :func:`scale_vector`), and every joint contributes its ``D - f`` constraint
+    rows ``W_j``, an orthonormal basis of the complement of its (scaled) twist
+    span.  A joint-rate solution of the loop equations and a body-twist
+    solution of these constraints determine each other (the twist basis of a
+    joint is independent), so ``mobility = D (n - 1) - rank``.
+
+    The bodies are eliminated in breadth-first order.  At each step the rows
+    that touch the body are reduced with a Householder QR of their ``D``
+    columns; an SVD of the small triangle decides its rank with the absolute
+    tolerance ``rtol * s_max`` (``s_max`` estimated by power iteration), and the
+    rows left without that body go on to the next step, compressed to at most
+    as many rows as they have columns.  Only the band of bodies that the rows
+    reach is stored, so the work grows with ``n`` times the square of the band
+    width instead of with the cube of the number of joints.
+    """
+    import scipy.linalg.lapack as lapack
+    import scipy.sparse as sps
+    import scipy.sparse.linalg as spla
+
+    D = mechanism.D
+    scale = scale_vector(mechanism)
+    _, _, parent = mechanism.spanning_tree()
+    order = [b for b in parent if b != mechanism.ground]          # BFS order
+    pos = {b: k for k, b in enumerate(order)}
+    nb = len(order)
+    by_lead: dict[int, list[tuple[np.ndarray, int | None, int | None]]] = {}
+    ri, ci, vals = [], [], []
+    nrows = 0
+    for p in mechanism.pairs:
+        W = _complement(p.twists * scale, D)
+        if W.shape[0] == 0:
+            continue
+        pa, pb = pos.get(p.a), pos.get(p.b)
+        lead = min(x for x in (pa, pb) if x is not None)
+        by_lead.setdefault(lead, []).append((W, pa, pb))
+        for sign, q in ((-1.0, pa), (1.0, pb)):
+            if q is None:
+                continue
+            rr, cc = np.meshgrid(np.arange(W.shape[0]) + nrows, np.arange(D) + D * q, indexing="ij")
+            ri.append(rr.ravel()); ci.append(cc.ravel()); vals.append(sign * W.ravel())
+        nrows += W.shape[0]
+    if nb == 0 or nrows == 0:
+        return SparseRank(0, D * nb, nrows, order, [], 0.0)
+    K = sps.csr_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))),
+                       shape=(nrows, D * nb))
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal(D * nb)
+    smax = 0.0
+    for _ in range(30):                                           # power iteration on K^T K
+        y = K.T @ (K @ x)
+        nrm = float(np.linalg.norm(y))
+        if nrm == 0.0:
+            break
+        smax = np.sqrt(nrm / np.linalg.norm(x))
+        x = y / nrm
+    smax = max(smax, float(spla.norm(K, np.inf)) / np.sqrt(D * nb) if smax == 0 else smax)
+    tol = rtol * smax
+    carried = np.zeros((0, 0))       # rows over the bodies [p, p + width)
+    rank = 0
+    steps: list[tuple] = []
+    for p in range(nb):
+        new = by_lead.get(p, [])
+        hi = p + max(1, carried.shape[1] // D) - 1 if carried.size else p
+        for W, pa, pb in new:
+            hi = max(hi, *(q for q in (pa, pb) if q is not None))
+        width = hi - p + 1
+        nnew = sum(W.shape[0] for W, _, _ in new)
+        block = np.zeros((carried.shape[0] + nnew, D * width))
+        block[:carried.shape[0], :carried.shape[1]] = carried
+        r0 = carried.shape[0]
+        for W, pa, pb in new:
+            for sign, q in ((-1.0, pa), (1.0, pb)):
+                if q is not None:
+                    block[r0:r0 + W.shape[0], D * (q - p):D * (q - p + 1)] += sign * W
+            r0 += W.shape[0]
+        if block.shape[0] == 0:
+            steps.append((p, np.zeros((0, D)), np.zeros((0, 0)), np.eye(D), width))
+            carried = np.zeros((0, D * (width - 1)))
+            continue
+        B = np.asfortranarray(block[:, :D])
+        qr, tau, _, info = lapack.dgeqrf(B)
+        k = min(B.shape)
+        rest = np.asfortranarray(block[:, D:])
+        if rest.shape[1]:
+            rest, _, info = lapack.dormqr("L", "T", np.asfortranarray(qr[:, :k]), tau[:k], rest,
+                                          max(1, rest.shape[1] * 64))
+        R = np.triu(qr[:k, :D])
+        u, sv, vt = np.linalg.svd(R)
+        r = int(np.sum(sv > tol))
+        top = u.T @ rest[:k]                                      # rotated leading rows
+        pivots_B = sv[:r, None] * vt[:r]                          # (r, D)
+        steps.append((p, pivots_B, top[:r].copy(), vt[r:].T.copy(), width))
+        rank += r
+        carried = np.vstack([top[r:], rest[k:]])
+        if carried.size:
+            keep = np.linalg.norm(carried, axis=1) > tol
+            carried = carried[keep]
+            if carried.shape[0] > carried.shape[1]:
+                carried = scipy.linalg.qr(carried, mode="r")[0][:carried.shape[1]]
+            # drop trailing bodies that no row reaches any more
+            while carried.shape[1] > 0 and not np.any(np.abs(carried[:, -D:]) > 0):
+                carried = carried[:, :-D]
+        if carried.shape[0] == 0:
+            carried = np.zeros((0, 0))
+    return SparseRank(rank, D * nb, nrows, order, steps, tol)
+
+
+def _sparse_null_space(sr: SparseRank, D: int) -> np.ndarray:
+    """Body-twist null space (columns) by back substitution through the elimination steps."""
+    F = sum(st[3].shape[1] for st in sr.steps)
+    nb = len(sr.order)
+    T = np.zeros((D * nb, F))
+    col = F
+    for p, PB, X, Nb, width in reversed(sr.steps):
+        f = Nb.shape[1]
+        col -= f
+        if f:
+            T[D * p:D * (p + 1), col:col + f] = Nb
+        if PB.shape[0]:
+            later = T[D * (p + 1):D * (p + width)]
+            rhs = -(X[:, :later.shape[0]] @ later)               # (r, F)
+            T[D * p:D * (p + 1)] += np.linalg.lstsq(PB, rhs, rcond=None)[0]
+    return T
+
+
+def _instantaneous_sparse(mechanism: Mechanism, rtol: float) -> InstantaneousResult:
+    if not mechanism.has_geometry:
+        missing = [p.label for p in mechanism.pairs if p.twists is None]
+        raise MechanismError(f"the rank analysis needs the geometry of every joint; "
+                             f"{missing[0]} has none")
+    D = mechanism.D
+    scale = scale_vector(mechanism)
+    columns: list[tuple[int, int]] = []
+    for k, p in enumerate(mechanism.pairs):
+        columns.extend((k, t) for t in range(p.twists.shape[0]))
+    cols = len(columns)
+    rows = D * mechanism.loops
+    sr = sparse_rank(mechanism, rtol)
+    mobility = sr.unknowns - sr.rank
+    rank = cols - mobility
+    grub = grubler_of(mechanism)
+    idle, idle_bodies = _idle(mechanism, scale, columns, rtol)
+
+    def motions() -> np.ndarray:
+        Tb = _sparse_null_space(sr, D)
+        pos = {b: k for k, b in enumerate(sr.order)}
+        Q = np.zeros((cols, Tb.shape[1]))
+        c = 0
+        for p in mechanism.pairs:
+            S = (p.twists * scale).T                              # (D, f)
+            tb = Tb[D * pos[p.b]:D * (pos[p.b] + 1)] if p.b in pos else 0.0
+            ta = Tb[D * pos[p.a]:D * (pos[p.a] + 1)] if p.a in pos else 0.0
+            Q[c:c + S.shape[1]] = np.linalg.lstsq(S, tb - ta, rcond=None)[0]
+            c += S.shape[1]
+        return np.linalg.qr(Q)[0] if Q.shape[1] else Q
+
+    return InstantaneousResult(mobility=mobility, defect=mobility - grub, grubler=grub, rank=rank,
+                               rows=rows, sum_f=cols, dependent_rows=None, self_stresses=None,
+                               idle=idle, idle_bodies=idle_bodies, rtol=rtol, system=None,
+                               method="sparse", _sparse_motions=motions)

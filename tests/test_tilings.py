@@ -239,3 +239,42 @@ def test_patch_mechanism_validation():
         T.patch_mechanism(np.zeros((3, 3)))
     with pytest.raises(MechanismError, match="N, M >= 2"):
         T.folded_patch(Q, 1, 3, 0.2)
+
+
+def _catalogue_with_geometry():
+    out = []
+    for name in sorted(entries()):
+        try:
+            m = build(name)
+        except Exception:           # an entry that needs parameters
+            continue
+        if m.has_geometry:
+            out.append(name)
+    return out
+
+
+@pytest.mark.parametrize("name", _catalogue_with_geometry())
+def test_sparse_instantaneous_matches_dense(name):
+    """The sparse path of instantaneous_mobility gives the dense path's results on the catalogue."""
+    m = build(name)
+    d = instantaneous_mobility(m, method="dense")
+    s = instantaneous_mobility(m, method="sparse")
+    assert (s.mobility, s.rank, s.defect, s.idle, s.sum_f, s.rows) == \
+        (d.mobility, d.rank, d.defect, d.idle, d.sum_f, d.rows)
+    assert s.motions.shape == d.motions.shape
+    if d.mobility and d.system.A.size:
+        assert np.abs(d.system.A @ s.motions).max() < 1e-8          # the same subspace
+        assert np.linalg.matrix_rank(np.hstack([d.motions, s.motions]), 1e-8) == d.mobility
+
+
+def test_sparse_path_on_larger_patches():
+    rng = np.random.default_rng(5)
+    for N in (6, 9):
+        m = T.patch_mechanism(T.folded_patch(Q, N, N, float(rng.uniform(0.3, 0.9))).vertices)
+        s = instantaneous_mobility(m, method="sparse")
+        assert s.mobility == 1 == instantaneous_mobility(m, method="dense").mobility
+        assert s.dependent_rows is None and s.system is None
+    flat = T.patch_mechanism(T.flat_patch(Q, 7, 5))
+    assert instantaneous_mobility(flat, method="sparse").mobility == 7 + 5 - 2
+    with pytest.raises(MechanismError, match="method"):
+        instantaneous_mobility(flat, method="qr")
