@@ -7,6 +7,7 @@ chapters:
 # --- chapters ---
 - file: book/grubler
 - file: book/analyze_your_own
+- file: book/bricard_line_symmetric
 - file: book/tilings
 # --- back matter (keep last) ---
 - file: book/api

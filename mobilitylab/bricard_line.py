@@ -9,23 +9,23 @@ Conventions (the book's, eq. (4.28))
 ------------------------------------
 * ``e^i = A_i e^(i-1)``; joint ``i`` carries the basis vector ``e_1`` (joints
   1, 3), ``e_3`` (joints 2, 5) or ``e_2`` (joints 4, 6) of its bodies
-  (:data:`AXIS_BASIS`);
+  (``AXIS_BASIS``);
 * ``phi_1, phi_2, phi_4`` are right-handed, ``phi_3, phi_5, phi_6``
-  left-handed about that basis vector (:data:`HANDEDNESS`);
+  left-handed about that basis vector (``HANDEDNESS``);
 * the corner of body ``i`` (where its two axes meet) is ``Q_i``; the closure
   (4.26) walks ``Q_0 -> Q_1 -> ... -> Q_5 -> Q_0`` along unit edges,
-  ``Q_i - Q_(i-1) = sign * e^(i-1)_a`` (:data:`EDGE_TERMS`).
+  ``Q_i - Q_(i-1) = sign * e^(i-1)_a`` (``EDGE_TERMS``).
 
-In a :class:`~mobilitylab.chain3d.ChainConfiguration` every joint angle is
+In a ``ChainConfiguration`` (``mobilitylab.chain3d``) every joint angle is
 right-handed about ``axes[k]``; the left-handed joints therefore get the
 reversed basis vector as axis, so that ``config.angles`` are the book's
 ``phi_i`` exactly.  Joint ``i`` passes through ``Q_(i-1)`` (``points[i-1]``).
 
 Tolerances
 ----------
-:data:`REAL_TOL` decides whether the square root of (4.37) is real (a
+``REAL_TOL`` decides whether the square root of (4.37) is real (a
 negative radicand above ``-REAL_TOL`` is taken as zero, at the bounds);
-:data:`SINGULAR_TOL` is the smallest ``|1 - c1 s2|`` for which (4.34) is used
+``SINGULAR_TOL`` is the smallest ``|1 - c1 s2|`` for which (4.34) is used
 (below it, at ``phi1 = 0`` on branch 1 and ``phi1 = pi`` on branch 2, the
 angle ``phi3`` is taken from (4.38)).  Closure residuals of solved
 configurations are of order ``1e-15``.
@@ -63,13 +63,13 @@ __all__ = [
 ]
 
 AXIS_BASIS = (0, 2, 0, 1, 2, 1)
-"""Index (0-based) of the basis vector along joint ``i = 1..6``: e1, e3, e1, e2, e3, e2."""
+"""Index (0-based) of the basis vector along joint ``i = 1..6`` (e1, e3, e1, e2, e3, e2)."""
 
 HANDEDNESS = (1, 1, -1, 1, -1, -1)
 """+1 where the book's ``phi_i`` is right-handed about that basis vector, -1 where left-handed."""
 
 EDGE_TERMS = ((0, 1), (2, 1), (0, -1), (1, -1), (2, -1), (1, 1))
-"""Terms of (4.26): body ``i`` contributes ``sign * e^i_a`` (basis index ``a``, sign)."""
+"""Terms of (4.26); body ``i`` contributes ``sign * e^i_a`` (basis index ``a``, sign)."""
 
 REAL_TOL = 1e-12
 """Radicands of (4.37) in ``[-REAL_TOL, 0)`` are taken as 0 (phi1 at a bound)."""
@@ -78,16 +78,16 @@ SINGULAR_TOL = 1e-9
 """Below this ``|1 - c1 s2|`` (4.34) is 0/0 and phi3 comes from (4.38)."""
 
 PHI1_MIN = float(np.arcsin((1 - np.sqrt(3)) / 2))
-"""Lower bound of phi1 (radians, about -21.47 deg): ``s1 = (1 - sqrt 3) / 2``."""
+"""Lower bound of phi1 in radians (about -21.47 deg), where ``s1 = (1 - sqrt 3) / 2``."""
 
 PHI1_MAX = float(np.pi - PHI1_MIN)
 """Upper bound of phi1 (radians, about 201.47 deg)."""
 
 PHI2_AT_BOUNDS = float(np.arccos(np.sqrt(3) - 1))
-"""``|phi2|`` at the bounds (about 42.94 deg): ``c2 = sqrt 3 - 1``."""
+"""``|phi2|`` at the bounds (about 42.94 deg), where ``c2 = sqrt 3 - 1``."""
 
 SECOND_CONFIGURATION = np.radians([0.0, 90.0, -90.0, 0.0, 90.0, 90.0])
-"""The book's angles of Fig. 4.10a: phi1 = phi4 = 0, phi3 = -pi/2, phi2 = phi5 = phi6 = pi/2."""
+"""The book's angles of Fig. 4.10a (phi1 = phi4 = 0, phi3 = -pi/2, phi2 = phi5 = phi6 = pi/2)."""
 
 
 # --------------------------------------------------------------------------- the book's matrices
@@ -182,10 +182,12 @@ def phi2_branch(phi1: float, branch: int) -> float:
 
     Raises
     ------
-    MechanismError
+    mobilitylab.errors.MechanismError
         If ``branch`` is not 1 or 2, or if phi1 lies outside
         ``[PHI1_MIN, PHI1_MAX]`` (mod 2 pi), where phi2 is not real.
 
+    Examples
+    --------
     >>> [round(float(np.degrees(phi2_branch(0.0, k))), 9) for k in (1, 2)]
     [90.0, 0.0]
     """
@@ -262,11 +264,13 @@ def configuration(phi: Sequence[float], *, reversed_joint: int | None = None, na
     name
         Name of the configuration.
     check
-        If not None, raise :class:`MechanismError` when :func:`closure_error`
+        If not None, raise :class:`~mobilitylab.errors.MechanismError` when :func:`closure_error`
         exceeds it (the angles do not close the loop).
     info
         Extra data stored in ``config.info``.
 
+    Examples
+    --------
     >>> configuration(np.zeros(6)).points[:3].tolist()
     [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 1.0]]
     """
@@ -290,7 +294,7 @@ def solve(phi1: float, branch: int = 2) -> ChainConfiguration:
 
     Raises
     ------
-    MechanismError
+    mobilitylab.errors.MechanismError
         Outside ``[PHI1_MIN, PHI1_MAX]``: "cannot be assembled".
     """
     return configuration(joint_angles(phi1, branch), info={"branch": branch, "phi1": float(phi1)},
@@ -399,7 +403,7 @@ def rigid_positions(joint: int = 1, starts: int = 200, seed: int = 0, tol: float
 
 
 RIGID_POSITION = np.radians([30.0, 0.0, -30.0, -90.0, -60.0, 90.0])
-"""A solution of :func:`reversed_residual` for joint 1 (found by :func:`rigid_positions`; exact)."""
+"""A solution of :func:`reversed_residual` for joint 1, found by :func:`rigid_positions` (exact)."""
 
 
 # --------------------------------------------------------------------------- numerical continuation
@@ -465,7 +469,7 @@ def body_plates(config: ChainConfiguration, leg: float = 0.5) -> np.ndarray:
     joint axes of the body towards the neighbouring corners; with the
     default 0.5 the two bodies at a joint cover the two halves of their
     common hinge edge, like the knuckles of a door hinge.  (The plates of
-    :func:`mobilitylab.chain3d.body_plates` hang on the common perpendicular
+    ``mobilitylab.chain3d.body_plates`` hang on the common perpendicular
     of the two axes, which is a single point here.)
 
     Returns
@@ -473,6 +477,8 @@ def body_plates(config: ChainConfiguration, leg: float = 0.5) -> np.ndarray:
     numpy.ndarray
         Shape ``(6, 3, 3)``: body, vertex (corner first), coordinate.
 
+    Examples
+    --------
     >>> body_plates(configuration(np.zeros(6)))[1].tolist()
     [[1.0, 0.0, 0.0], [0.5, 0.0, 0.0], [1.0, 0.0, 0.5]]
     """
@@ -506,7 +512,7 @@ def _prism(tri: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray]:
 
 def body_meshes(config: ChainConfiguration, leg: float = 0.5, thickness: float = 0.02,
                 rod: float = 0.025) -> list[Any]:
-    """One :class:`trimesh.Trimesh` per body: its plate plus two rods along its two joint axes.
+    """One ``trimesh.Trimesh`` per body: its plate plus two rods along its two joint axes.
 
     >>> ms = body_meshes(configuration(np.zeros(6)))
     >>> len(ms), all(m.is_volume for m in ms)
