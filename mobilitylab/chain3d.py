@@ -73,6 +73,12 @@ GEOMETRY_TOL = 1e-9
 """Absolute tolerance (in lengths of the chain, which are of order 1) for
 "parallel", "on the line" and "coplanar" decisions in this module."""
 
+CONTACT_TOL = 1e-7
+"""Absolute tolerance of the contact and collision tests (:func:`triangle_intersection`,
+:func:`triangle_distance`, :func:`plate_collisions`): poses computed near a
+square-root turning point carry errors of about ``1e-8``, so "touching" and
+"coplanar" are decided at ``1e-7`` lengths."""
+
 BODY_COLORS = ["#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                "#8c564b", "#e377c2", "#bcbd22", "#17becf"]
 """Colours of bodies 0, 1, ... (body 0, the fixed body, is grey)."""
@@ -614,11 +620,11 @@ def _point_triangle_distance(p: np.ndarray, tri: np.ndarray) -> float:
 
 
 def triangle_intersection(t1: np.ndarray, t2: np.ndarray,
-                          tol: float = GEOMETRY_TOL) -> tuple[np.ndarray, np.ndarray] | None:
+                          tol: float = CONTACT_TOL) -> tuple[np.ndarray, np.ndarray] | None:
     """The common points of two (non-coplanar) triangles: a segment ``(P, Q)``, or ``None``.
 
-    A single common point gives ``P == Q``.  Coplanar triangles (within
-    ``tol``) that overlap are reported by the segment joining two common
+    A single common point gives ``P == Q``.  Coplanar triangles (all
+    vertices within ``tol`` of the other plane) that overlap are reported by the segment joining two common
     points found on their edges (enough to tell "overlap beyond a shared
     edge" from "touching").
 
@@ -638,7 +644,7 @@ def triangle_intersection(t1: np.ndarray, t2: np.ndarray,
     if np.all(d2 > tol) or np.all(d2 < -tol) or np.all(d1 > tol) or np.all(d1 < -tol):
         return None
     line = np.cross(n1, n2)
-    if np.linalg.norm(line) < tol:   # coplanar
+    if np.linalg.norm(line) < tol or max(np.abs(d1).max(), np.abs(d2).max()) <= tol:   # coplanar
         return _coplanar_overlap(t1, t2, n1, tol)
     line /= np.linalg.norm(line)
 
@@ -688,7 +694,7 @@ def _coplanar_overlap(t1: np.ndarray, t2: np.ndarray, n: np.ndarray,
     return pts[i], pts[j]
 
 
-def triangle_distance(t1: np.ndarray, t2: np.ndarray, tol: float = GEOMETRY_TOL) -> float:
+def triangle_distance(t1: np.ndarray, t2: np.ndarray, tol: float = CONTACT_TOL) -> float:
     """Exact distance between two triangles (0 if they touch or intersect).
 
     >>> t1 = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.]])
@@ -710,7 +716,7 @@ def _on_line(x: np.ndarray, p: np.ndarray, u: np.ndarray, tol: float) -> bool:
 
 
 def plate_collisions(config: ChainConfiguration, flap: float | Sequence[float] = 0.5,
-                     tol: float = 1e-7) -> list[dict[str, Any]]:
+                     tol: float = CONTACT_TOL) -> list[dict[str, Any]]:
     """Pairs of bodies whose cardboard flaps interpenetrate (zero-thickness plates).
 
     Two flaps of different bodies *collide* if they have a common segment
