@@ -7,8 +7,10 @@ chapters:
 # --- chapters ---
 - file: book/grubler
 - file: book/analyze_your_own
+- file: book/shaky_truss
 - file: book/bricard_line_symmetric
 - file: book/tilings
+- file: book/bricard_trihedral
 # --- back matter (keep last) ---
 - file: book/api
 - file: book/bibliography
