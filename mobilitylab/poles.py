@@ -469,6 +469,11 @@ def draw_poles(mechanism: Mechanism, result: PoleResult | None = None, ax: Any =
     if infinite:
         ax.text(0.01, 0.01, "\n".join(infinite), transform=ax.transAxes, fontsize=8, va="bottom")
     ax.set_aspect("equal")
-    ax.relim()
-    ax.autoscale_view()
+    # make room for every finite pole shown (the mechanism drawing sets tight limits)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    if finite_pts:
+        P = np.array(finite_pts)
+        pad = 0.08 * max(np.ptp(np.r_[P[:, 0], x0, x1]), np.ptp(np.r_[P[:, 1], y0, y1]))
+        ax.set_xlim(min(x0, P[:, 0].min() - pad), max(x1, P[:, 0].max() + pad))
+        ax.set_ylim(min(y0, P[:, 1].min() - pad), max(y1, P[:, 1].max() + pad))
     return ax
