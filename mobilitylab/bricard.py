@@ -68,7 +68,7 @@ from .errors import MechanismError
 from .model import Mechanism
 
 __all__ = [
-    "NAME", "PHI1_RANGE_DEG", "PHI2_RANGE_DEG", "book_matrices", "closure_residuals", "phi2_of",
+    "NAME", "PHI1_RANGE_DEG", "PHI2_RANGE_DEG", "ASSEMBLY_TOL", "book_matrices", "closure_residuals", "phi2_of",
     "joint_angles", "configuration", "configuration_from_angles", "build_mechanism",
     "phi2_dot", "phi2_ddot", "flap_length", "trihedral_check", "plane_symmetry_error",
     "meshes", "scene", "export_model", "collisions", "collision_scan", "motion_loop",
@@ -136,6 +136,8 @@ def phi2_of(phi1: float, branch: int = 1) -> float:
         If ``|sin phi_1 / (1 - sin phi_1)| > 1``: the chain cannot be assembled
         (``phi_1`` outside ``[-210 deg, 30 deg]`` mod 360).
 
+    Examples
+    --------
     >>> round(float(np.degrees(phi2_of(np.radians(30.0)))), 4)  # a square-root turning point
     90.0
     >>> round(float(np.degrees(phi2_of(np.radians(-90.0), branch=2))), 9)
@@ -209,6 +211,8 @@ def configuration(phi1: float, branch: int = 1, edge: float = 1.0) -> ChainConfi
     MechanismError
         Outside the range where the chain can be assembled (see :func:`phi2_of`).
 
+    Examples
+    --------
     >>> cfg = configuration(0.0)
     >>> cfg.points.round(12).tolist()[:3]
     [[0.0, -1.0, 0.0], [0.0, -1.0, -1.0], [1.0, -1.0, -1.0]]
@@ -332,7 +336,7 @@ def meshes(phi1: float = 0.0, branch: int = 1, gamma: float = np.radians(30.0), 
 
 def scene(phi1: float = 0.0, branch: int = 1, gamma: float = np.radians(30.0), edge: float = 1.0,
           thickness: float = 0.02) -> Any:
-    """A :class:`trimesh.Scene` of the cardboard model (``.show()`` in a notebook)."""
+    """A ``trimesh.Scene`` of the cardboard model (``.show()`` in a notebook)."""
     return chain3d.chain_scene(configuration(phi1, branch, edge), flap_length(gamma, edge), thickness * edge)
 
 

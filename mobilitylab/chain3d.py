@@ -20,7 +20,7 @@ configuration by a :class:`ChainConfiguration`:
   (:func:`consistency_error` checks this against ``rotations``).
 
 :func:`to_mechanism` turns a configuration into a :class:`~mobilitylab.model.Mechanism`
-of ``R`` joints that :func:`~mobilitylab.analysis.analyze` accepts;
+of ``R`` joints that ``mobilitylab.analyze`` accepts;
 :func:`draw_chain` and :class:`ChainRenderer` draw it with matplotlib (the
 renderer reuses one figure, for :func:`~mobilitylab.explorer.frame_explorer`),
 :func:`body_plates`, :func:`chain_meshes` and :func:`export_meshes` build and
@@ -64,9 +64,9 @@ from .model import Joint, Mechanism
 
 __all__ = [
     "ChainConfiguration", "rotation_about", "rotations_from_book", "consistency_error",
-    "to_mechanism", "common_perpendicular", "body_plates", "draw_chain", "ChainRenderer",
+    "to_mechanism", "common_perpendicular", "body_plates", "draw_chain", "update_chain", "ChainRenderer",
     "chain_meshes", "chain_scene", "export_meshes", "triangle_intersection", "triangle_distance",
-    "plate_collisions", "BODY_COLORS",
+    "plate_collisions", "BODY_COLORS", "GEOMETRY_TOL", "CONTACT_TOL",
 ]
 
 GEOMETRY_TOL = 1e-9
@@ -113,6 +113,8 @@ def rotations_from_book(matrices: Sequence[np.ndarray]) -> np.ndarray:
         ``i = 0``), whose columns are the basis vectors of body ``i`` in the
         fixed frame.
 
+    Examples
+    --------
     >>> A1 = np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0.]])   # +90 deg about e1
     >>> rotations_from_book([A1])[1] @ [0, 1, 0]               # e^1_2 in the fixed frame
     array([0., 0., 1.])
@@ -306,6 +308,8 @@ def body_plates(config: ChainConfiguration, flap: float | Sequence[float] = 0.5)
         flap 0 and vertex 0 of flap 1 lie on the respective joint axis; the
         hinge edge of flap 0 is vertices 0-1, that of flap 1 vertices 1-2.
 
+    Examples
+    --------
     >>> cfg = ChainConfiguration.from_axes([[1, 0, 0], [0, 1, 0]], [[0, 0, 0], [0, 0, 1]])
     >>> body_plates(cfg, 0.5).shape
     (2, 2, 3, 3)
@@ -507,7 +511,7 @@ def _prism(tri: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray]:
 
 def chain_meshes(config: ChainConfiguration, flap: float | Sequence[float] = 0.5,
                  thickness: float = 0.02) -> list[Any]:
-    """One :class:`trimesh.Trimesh` per body: its two flaps as thin plates of ``thickness``.
+    """One ``trimesh.Trimesh`` per body: its two flaps as thin plates of ``thickness``.
 
     >>> cfg = ChainConfiguration.from_axes([[1, 0, 0], [0, 1, 0]], [[0, 0, 0], [0, 0, 1]])
     >>> [len(m.faces) for m in chain_meshes(cfg)]
@@ -533,7 +537,7 @@ def chain_meshes(config: ChainConfiguration, flap: float | Sequence[float] = 0.5
 
 def chain_scene(config: ChainConfiguration, flap: float | Sequence[float] = 0.5,
                 thickness: float = 0.02) -> Any:
-    """A :class:`trimesh.Scene` of the body meshes (``scene.show()`` in a notebook draws it inline)."""
+    """A ``trimesh.Scene`` of the body meshes (``scene.show()`` in a notebook draws it inline)."""
     import trimesh
 
     scene = trimesh.Scene()
@@ -560,6 +564,8 @@ def export_meshes(path: str | Path, config: ChainConfiguration, flap: float | Se
     MechanismError
         For an unknown suffix.
 
+    Examples
+    --------
     >>> import tempfile, os
     >>> cfg = ChainConfiguration.from_axes([[1, 0, 0], [0, 1, 0]], [[0, 0, 0], [0, 0, 1]])
     >>> with tempfile.TemporaryDirectory() as d:
