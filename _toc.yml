@@ -7,6 +7,7 @@ chapters:
 # --- chapters ---
 - file: book/grubler
 - file: book/analyze_your_own
+- file: book/five_point_contact
 - file: book/shaky_truss
 - file: book/bricard_line_symmetric
 - file: book/tilings

@@ -333,7 +333,7 @@ def draw_wheel_suspension(ax: Any = None, *, screw: bool = True) -> Any:
         fig = plt.figure(figsize=(7, 6))
         ax = fig.add_subplot(projection="3d")
     body, carrier = g["body"], g["carrier"]
-    colours = ["C0", "C0", "C2", "C2", "C3"]
+    colours = ["C0", "C0", "C2", "C2", "C4"]
     for i, (b, c) in enumerate(zip(body, carrier)):
         ax.plot(*np.array([b, c]).T, color=colours[i], lw=3, label=g["names"][i])
     ax.scatter(*body.T, color="k", s=30, depthshade=False)
@@ -355,13 +355,19 @@ def draw_wheel_suspension(ax: Any = None, *, screw: bool = True) -> Any:
         ax.plot(xs, [0.15, 0.15], [z, z], color="0.5", lw=1)
     ax.plot([-0.5, -0.5], [0.15, 0.15], [0, 0.6], color="0.5", lw=1)
     ax.plot([0.5, 0.5], [0.15, 0.15], [0, 0.6], color="0.5", lw=1, label="car body (frame)")
+    lo, hi = np.array([-0.6, 0.0, -0.3]), np.array([0.6, 1.2, 0.9])
     if screw:
         lc = linear_complex([(b, c - b) for b, c in zip(body, carrier)])
         ax_s = lc.screw_axis()
-        draw_screw(ax_s, ax, center=hub, half_length=0.6, radius=0.08, turns=1.5)
-    ax.set_xlim(-0.6, 0.6)
-    ax.set_ylim(0.0, 1.2)
-    ax.set_zlim(-0.3, 0.9)
+        foot = ax_s.point + ((hub - ax_s.point) @ ax_s.direction) * ax_s.direction
+        draw_screw(ax_s, ax, center=hub, half_length=0.4, radius=0.06, turns=1.5)
+        ends = np.array([foot - 0.45 * ax_s.direction, foot + 0.45 * ax_s.direction])
+        lo, hi = np.minimum(lo, ends.min(axis=0)), np.maximum(hi, ends.max(axis=0))
+    half = 0.5 * float(np.max(hi - lo))
+    mid = 0.5 * (lo + hi)
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(mid[2] - half, mid[2] + half)
     ax.set_xlabel("x (forward)")
     ax.set_ylabel("y (outboard)")
     ax.set_zlabel("z (up)")

@@ -348,6 +348,13 @@ def velocity_poles(mechanism: Mechanism, motion: int = 0, rtol: float = 1e-9) ->
         Rank tolerance, and the size below which a relative twist counts as zero
         (then the pole is ``None``: the two bodies move as one).
 
+    Returns
+    -------
+    dict
+        ``frozenset({i, j})`` -> homogeneous pole, or ``None``.
+
+    Examples
+    --------
     >>> from mobilitylab.catalogue import build
     >>> P = velocity_poles(build("planar four-bar"))
     >>> np.round(P[frozenset(("frame", "coupler"))], 6).tolist()

@@ -98,7 +98,7 @@ def shaky_p36(points: dict[str, Sequence[float]] | None = None, x: float = TRUSS
 
 def shaky_truss(offset: float = 0.0, points: dict[str, Sequence[float]] | None = None,
                 rod6: bool = True) -> Mechanism:
-    """The truss of Fig. 4.4a: 7 bodies ``'0'``..``'6'``, 9 revolute joints.
+    """The truss of Fig. 4.4a: 7 bodies, named ``'0'`` to ``'6'``, and 9 revolute joints.
 
     Parameters
     ----------
@@ -220,7 +220,7 @@ def framework_from_mechanism(mechanism: Mechanism) -> Framework:
 
     Raises
     ------
-    MechanismError
+    mobilitylab.errors.MechanismError
         For non-planar mechanisms, joints other than ``R``, a body with fewer than two pins, or a
         body with three or more collinear pins (tolerance ``1e-9`` relative to its size).
     """
@@ -342,7 +342,7 @@ def rod_forces(mechanism: Mechanism, stress: dict[str, np.ndarray], rods: Sequen
     mechanism
         A planar revolute mechanism.
     stress
-        One entry of :attr:`mobilitylab.instantaneous.InstantaneousResult.self_stresses`
+        One entry of ``InstantaneousResult.self_stresses`` (:mod:`mobilitylab.instantaneous`)
         (joint label -> wrench ``(fx, fy, moment)``).
     rods
         Bodies to report (default: every non-fixed body with exactly two pins).
