@@ -50,6 +50,8 @@ PROVIDERS.append("mobilitylab.bricard")
 PROVIDERS.append("mobilitylab.bricard_line")
 PROVIDERS.append("mobilitylab.truss")
 PROVIDERS.append("mobilitylab.platform")
+PROVIDERS.append("mobilitylab.couplings")
+PROVIDERS.append("mobilitylab.fourbars")
 
 
 def register(name: str, description: str, expected: dict[str, Any] | None = None,
