@@ -514,3 +514,36 @@ class CouplingRenderer:
         R2 = Rz(beta) @ Rx(phi2)
         base2 = 0.85 * L * shaft2_axis(beta)
         ax.plot(*np.array([base2, base2 + R2 @ np.array([0.0, 0.0, 0.7])]).T, color=BODY_COLORS[2], lw=2)
+
+
+# --------------------------------------------------------------------------- catalogue
+def _register() -> None:
+    from .catalogue import register
+
+    beta, phi1 = float(np.radians(30.0)), 1.0
+
+    def configuration() -> tuple[HomokineticCoupling, np.ndarray]:
+        cp = HomokineticCoupling()
+        return cp, cp.trace([0.0, phi1], beta)[-1]
+
+    @register("homokinetic shaft coupling",
+              "plane-symmetric closed chain S1 R1 S2 R2 with shaft 1 on R3; shaft 2 free (shaft angle 30°)",
+              {"grubler": 3, "generic": 3, "instantaneous": 3, "defect": 0, "finite": 3}, "Sect. 4.2.6, (4.4)")
+    def homokinetic() -> Mechanism:
+        cp, x = configuration()
+        return cp.mechanism(phi1, beta, x)
+
+    @register("homokinetic shaft coupling, shaft 2 held",
+              "the homokinetic coupling with shaft 2 in a bearing of the frame (ball S1 kept)",
+              {"grubler": -2, "instantaneous": 1, "defect": 3, "finite": 1}, "Sect. 4.2.6, property (B)")
+    def homokinetic_held() -> Mechanism:
+        cp, x = configuration()
+        return cp.mechanism(phi1, beta, x, held="bearing")
+
+    @register("Hooke's joint, shaft 2 held", "frame, two shafts and the cross: four revolutes through one point",
+              {"grubler": -2, "instantaneous": 1, "defect": 3, "finite": 1}, "Sect. 4.2.6 and Sect. 13.1")
+    def hooke_held() -> Mechanism:
+        return hooke_mechanism(phi1, beta, held=True)
+
+
+_register()

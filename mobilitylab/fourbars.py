@@ -502,3 +502,27 @@ def _sign_change(f: np.ndarray) -> np.ndarray:
     ok = np.all(np.isfinite(corners), axis=0)
     filled = np.where(np.isfinite(corners), corners, 0.0)
     return ok & (filled.min(axis=0) < 0) & (filled.max(axis=0) > 0)
+
+
+# --------------------------------------------------------------------------- catalogue
+def _register() -> None:
+    from .catalogue import register
+
+    @register("chain of four planar four-bars",
+              "four bodies in a ring joined by four four-bars: 12 bodies, 16 revolutes (Fig. 4.5)",
+              {"grubler": 1, "generic": 1, "instantaneous": 1, "defect": 0, "finite": 1}, "Sect. 4.2.3, (4.2)")
+    def chain() -> Mechanism:
+        c = FourFourBars.generic()
+        r = c.reference()
+        return c.mechanism(r["phi1"], r["phi2"], r["phi3"], r["modes"])
+
+    @register("chain of four parallelogram four-bars",
+              "the ring of four four-bars with parallelograms: the bodies only translate, the rotations are dependent",
+              {"grubler": 1, "generic": 1, "instantaneous": 2, "defect": 1, "finite": 2}, "Sect. 4.2.3, F = 2")
+    def parallelogram_chain() -> Mechanism:
+        c = FourFourBars.parallelograms()
+        r = c.reference()
+        return c.mechanism(r["phi1"], r["phi2"], r["phi3"], r["modes"])
+
+
+_register()
