@@ -167,7 +167,7 @@ def loop_system(mechanism: Mechanism) -> LoopSystem:
             c0 = col_start[k]
             A[D * l:D * (l + 1), c0:c0 + S.shape[0]] += C[l, k] * S.T
     comp = COMPONENTS[mechanism.motion]
-    names = [f"loop {l + 1} (closed by {pairs[c].label}): {comp[r]}"
+    names = [f"loop {l + 1} (closed by {pairs[c].key}): {comp[r]}"
              for l, c in enumerate(chords) for r in range(D)]
     return LoopSystem(A=A, row_names=names, columns=columns, incidence=C, scale=scale,
                       tree=tree, chords=chords, parent=parent)
@@ -193,9 +193,11 @@ class InstantaneousResult:
         Names of ``rows - rank`` loop rows that depend on the others (one valid
         choice, by column-pivoted QR).
     self_stresses
-        One entry per independent self-stress: for every joint (by label) the
-        wrench ``(force, moment about the origin)`` it carries, scaled so the
-        largest force component is 1.  Empty when there is none; ``None`` when
+        One entry per independent self-stress: for every joint (by
+        :attr:`~mobilitylab.model.PairJoint.key`: its label, plus the two
+        bodies for a pin shared by more than two) the wrench ``(force, moment
+        about the origin)`` it carries (planar: ``(fx, fy, moment)``), scaled so
+        the largest component is 1.  Empty when there is none; ``None`` when
         not computed (very large systems).
     idle, idle_bodies
         Freedoms in which one body held by two or more joints, or a chain of
@@ -383,7 +385,7 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
                     wrench = np.array([w[1], w[2], w[0]])             # (fx, fy, moment)
                 else:
                     wrench = w.copy()                                 # moment about the centre
-                entry[p.label] = wrench
+                entry[p.key] = wrench
             big = max((np.max(np.abs(v)) for v in entry.values()), default=0.0)
             if big > 0:
                 entry = {k: v / big for k, v in entry.items()}

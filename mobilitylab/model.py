@@ -159,6 +159,16 @@ class PairJoint:
     constraints: int    # nominal number of constraints D - f
     twists: np.ndarray | None
     label: str
+    shared: bool = False   # part of a pin shared by more than two bodies
+
+    @property
+    def key(self) -> str:
+        """A name unique among the pairs: the joint's label, plus the two bodies for a shared pin.
+
+        >>> PairJoint(0, "2", "4", 1, 2, None, "joint 'P245' (#5)", shared=True).key
+        "joint 'P245' (#5) [2-4]"
+        """
+        return f"{self.label} [{self.a}-{self.b}]" if self.shared else self.label
 
 
 def joint_label(joint: Joint, index: int) -> str:
@@ -482,7 +492,8 @@ class Mechanism:
                         f"two bodies can have only one joint, so describe them as one joint "
                         f"(for example type 'twists' or 'lines')")
                 pair_owner[key] = where
-                pairs.append(PairJoint(i, hub, other, f, self.D - f, twists, where))
+                pairs.append(PairJoint(i, hub, other, f, self.D - f, twists, where,
+                                       shared=len(joint.bodies) > 2))
         self.bodies: list[str] = order
         self._index = {b: k for k, b in enumerate(order)}
         self.pairs: list[PairJoint] = pairs

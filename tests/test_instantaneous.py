@@ -109,3 +109,18 @@ def test_numerical_rank_tolerance_is_relative():
     assert numerical_rank(M * 1e8) == 2
     assert numerical_rank(M, rtol=1e-3) == 1
     assert DEFAULT_RTOL == 1e-9
+
+
+def test_self_stress_of_a_shared_pin_keeps_both_pairs():
+    # a pin shared by three bodies is two joints; each carries its own force
+    m = Mechanism([Joint("R", ("0", "1"), point=(0, 0)), Joint("R", ("1", "2", "3"), name="P", point=(1, 0)),
+                   Joint("R", ("2", "0"), point=(2, 0.5)), Joint("R", ("3", "0"), point=(2, -0.5)),
+                   Joint("R", ("2", "3"), point=(2.5, 0))], motion="planar")
+    r = instantaneous_mobility(m)
+    assert r.grubler == -3 and r.mobility == 0 and len(r.self_stresses) == 3
+    assert len({p.key for p in m.pairs}) == m.m
+    for stress in r.self_stresses:
+        assert {"joint 'P' (#2) [1-2]", "joint 'P' (#2) [1-3]"} <= set(stress)
+        # body 1 is held by two joints only (to 0 and the pin): its two wrenches balance, and
+        # body 2's pin force differs from body 3's in general
+        assert np.allclose(stress["joint #1"], stress["joint 'P' (#2) [1-2]"] + stress["joint 'P' (#2) [1-3]"])
