@@ -76,9 +76,10 @@ def output_angle(phi: Any, l: float, r1: float, a: float, r2: float, k: int) -> 
     disc = A**2 + B**2 - C**2
     root = np.sqrt(np.where(disc >= 0, disc, np.nan))
     sgn = (-1) ** k
-    den = A**2 + B**2
-    cos_psi = (A * C + sgn * B * root) / den
-    sin_psi = (B * C - sgn * A * root) / den
+    den = A**2 + B**2          # zero only for a degenerate four-bar (r2 = 0, or l = r1 at phi = 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos_psi = (A * C + sgn * B * root) / den
+        sin_psi = (B * C - sgn * A * root) / den
     return np.arctan2(sin_psi, cos_psi)
 
 
