@@ -12,6 +12,7 @@ chapters:
 - file: book/bricard_line_symmetric
 - file: book/tilings
 - file: book/bricard_trihedral
+- file: book/performance
 # --- back matter (keep last) ---
 - file: book/api
 - file: book/bibliography
