@@ -45,13 +45,15 @@ class Entry:
 CATALOGUE: dict[str, Entry] = {}
 
 # Modules that add entries when imported (kept lazy so importing the catalogue is cheap).
-PROVIDERS: list[str] = []
-PROVIDERS.append("mobilitylab.bricard")
-PROVIDERS.append("mobilitylab.bricard_line")
-PROVIDERS.append("mobilitylab.truss")
-PROVIDERS.append("mobilitylab.platform")
-PROVIDERS.append("mobilitylab.couplings")
-PROVIDERS.append("mobilitylab.fourbars")
+PROVIDERS: list[str] = [
+    "mobilitylab.bricard",
+    "mobilitylab.tilings",
+    "mobilitylab.bricard_line",
+    "mobilitylab.truss",
+    "mobilitylab.platform",
+    "mobilitylab.couplings",
+    "mobilitylab.fourbars",
+]
 
 
 def register(name: str, description: str, expected: dict[str, Any] | None = None,
