@@ -64,6 +64,9 @@ __all__ = ["HomokineticCoupling", "hooke_output_angle", "hooke_ratio", "hooke_sy
 NEWTON_TOL = 1e-14
 """Residual (length units) at which the closure solver stops."""
 
+MAX_STEP = 0.05
+"""Largest step (rad) of ``phi1`` between two Newton solves in :meth:`HomokineticCoupling.trace`."""
+
 M0 = np.diag([-1.0, 1.0, 1.0])
 """Mirror in the plane ``x = 0``: maps shaft 1's body geometry onto shaft 2's."""
 
@@ -204,8 +207,9 @@ class HomokineticCoupling:
 
         Starts from ``guess`` with straight shafts (``beta = 0``, ``phi1 = phi1s[0]``),
         bends shaft 2 to ``beta`` in small steps, then steps through ``phi1s``
-        (``substeps`` Newton solves between two inputs).  Nothing assumes
-        symmetry.  Returns an array of rows ``(phi2, theta3, theta4)``.
+        (at least ``substeps`` Newton solves between two inputs, and steps of
+        at most :data:`MAX_STEP` rad).  Nothing assumes symmetry.  Returns an
+        array of rows ``(phi2, theta3, theta4)``.
         """
         phi1s = np.asarray(phi1s, float)
         x = np.array(guess, float)
@@ -213,7 +217,8 @@ class HomokineticCoupling:
             x = self.solve(phi1s[0], b, x)
         out = [x]
         for a, b in zip(phi1s[:-1], phi1s[1:]):
-            for t in np.linspace(a, b, substeps + 1)[1:]:
+            k = max(substeps, int(np.ceil(abs(b - a) / MAX_STEP)))
+            for t in np.linspace(a, b, k + 1)[1:]:
                 x = self.solve(t, beta, x)
             out.append(x)
         return np.array(out)
@@ -434,8 +439,9 @@ class CouplingRenderer:
         self._cache: dict[float, np.ndarray] = {}
         self.figure = Figure(figsize=self.figsize)
         FigureCanvasAgg(self.figure)
-        self.axes = [self.figure.add_axes([0.0, 0.0, 0.5, 0.88], projection="3d"),
-                     self.figure.add_axes([0.5, 0.0, 0.5, 0.88], projection="3d")]
+        self.axes = [self.figure.add_axes([0.0, 0.06, 0.5, 0.84], projection="3d"),
+                     self.figure.add_axes([0.5, 0.06, 0.5, 0.84], projection="3d")]
+        self.caption = self.figure.text(0.5, 0.02, "", ha="center", fontsize=10)
 
     def solution(self, phi1_deg: float, beta_deg: float) -> np.ndarray:
         """Closure solution ``(phi2, theta3, theta4)`` at the given angles (degrees)."""
@@ -459,7 +465,7 @@ class CouplingRenderer:
             ax.cla()
             ax.set_axis_off()
             ax.view_init(elev=24, azim=-62)
-            half = 2.6
+            half = 2.1
             ax.set_xlim(-half, half)
             ax.set_ylim(-half, half)
             ax.set_zlim(-half, half)
@@ -492,28 +498,31 @@ class CouplingRenderer:
         ax = self.axes[1]
         phi2h = float(hooke_output_angle(p1, b))
         L = cp.bearing
-        ax.plot(*np.array([[-L, 0, 0], [-0.5, 0, 0]]).T, color=BODY_COLORS[1], lw=4)
-        ax.plot(*np.array([0.5 * e2, L * e2]).T, color=BODY_COLORS[2], lw=4)
-        a = Rx(p1) @ np.array([0.0, 0.0, 0.6])
-        bb = 0.6 * (np.cos(phi2h) * np.array([-np.sin(b), np.cos(b), 0.0]) + np.sin(phi2h) * np.array([0, 0, 1.0]))
-        for arm, base, col in ((a, np.array([-0.5, 0, 0]), BODY_COLORS[1]), (bb, 0.5 * e2, BODY_COLORS[2])):
+        ax.plot(*np.array([[-L, 0, 0], [-0.8, 0, 0]]).T, color=BODY_COLORS[1], lw=4)
+        ax.plot(*np.array([0.8 * e2, L * e2]).T, color=BODY_COLORS[2], lw=4)
+        a = Rx(p1) @ np.array([0.0, 0.0, 0.9])
+        bb = 0.9 * (np.cos(phi2h) * np.array([-np.sin(b), np.cos(b), 0.0]) + np.sin(phi2h) * np.array([0, 0, 1.0]))
+        for arm, base, col in ((a, np.array([-0.8, 0, 0]), BODY_COLORS[1]), (bb, 0.8 * e2, BODY_COLORS[2])):
             ax.plot(*np.array([base + arm, arm, -arm, base - arm]).T, color=col, lw=2)   # the yoke
         ax.plot(*np.array([a, -a]).T, color=BODY_COLORS[3], lw=3)                     # the cross
         ax.plot(*np.array([bb, -bb]).T, color=BODY_COLORS[3], lw=3)
         self._flags(ax, p1, phi2h, b)
         ax.set_title(f"Hooke's joint\nφ2 = {np.degrees(phi2h) % 360:6.1f}°", fontsize=9)
-        self.figure.suptitle(f"φ1 = {phi1:.1f}°, shaft angle β = {beta:.0f}°", fontsize=10)
+        self.caption.set_text(f"φ1 = {phi1:.1f}°, shaft angle β = {beta:.0f}°")
         return self.figure
 
     def _flags(self, ax: Any, phi1: float, phi2: float, beta: float) -> None:
         """A radial flag near each bearing showing the shaft's turning angle."""
         L = self.coupling.bearing
-        f1 = Rx(phi1) @ np.array([0.0, 0.0, 0.7])
-        base1 = np.array([-0.85 * L, 0, 0])
-        ax.plot(*np.array([base1, base1 + f1]).T, color=BODY_COLORS[1], lw=2)
+        f1 = Rx(phi1) @ np.array([0.0, 0.0, 0.8])
+        base1 = np.array([-0.75 * L, 0, 0])
+        ax.plot(*np.array([base1, base1 + f1]).T, color=BODY_COLORS[1], lw=3)
+        ax.scatter(*(base1 + f1), color=BODY_COLORS[1], s=18, depthshade=False)
         R2 = Rz(beta) @ Rx(phi2)
-        base2 = 0.85 * L * shaft2_axis(beta)
-        ax.plot(*np.array([base2, base2 + R2 @ np.array([0.0, 0.0, 0.7])]).T, color=BODY_COLORS[2], lw=2)
+        base2 = 0.75 * L * shaft2_axis(beta)
+        tip2 = base2 + R2 @ np.array([0.0, 0.0, 0.8])
+        ax.plot(*np.array([base2, tip2]).T, color=BODY_COLORS[2], lw=3)
+        ax.scatter(*tip2, color=BODY_COLORS[2], s=18, depthshade=False)
 
 
 # --------------------------------------------------------------------------- catalogue
