@@ -10,6 +10,7 @@ chapters:
 - file: book/five_point_contact
 - file: book/shaky_truss
 - file: book/bricard_line_symmetric
+- file: book/homokinetic
 - file: book/tilings
 - file: book/bricard_trihedral
 - file: book/performance
