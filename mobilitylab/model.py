@@ -163,7 +163,7 @@ class PairJoint:
 
     @property
     def key(self) -> str:
-        """A name unique among the pairs: the joint's label, plus the two bodies for a shared pin.
+        """A name unique among the pairs (the joint's label, plus the two bodies for a shared pin).
 
         >>> PairJoint(0, "2", "4", 1, 2, None, "joint 'P245' (#5)", shared=True).key
         "joint 'P245' (#5) [2-4]"
