@@ -9,6 +9,7 @@ chapters:
 - file: book/analyze_your_own
 - file: book/five_point_contact
 - file: book/shaky_truss
+- file: book/four_fourbars
 - file: book/bricard_line_symmetric
 - file: book/homokinetic
 - file: book/tilings
