@@ -59,7 +59,7 @@ from .errors import MechanismError
 from .model import Joint, Mechanism
 
 __all__ = ["HomokineticCoupling", "hooke_output_angle", "hooke_ratio", "hooke_symbolic",
-           "hooke_mechanism", "sigma_normal", "CouplingRenderer", "NEWTON_TOL"]
+           "hooke_mechanism", "sigma_normal", "CouplingRenderer", "NEWTON_TOL", "MAX_STEP"]
 
 NEWTON_TOL = 1e-14
 """Residual (length units) at which the closure solver stops."""
@@ -107,7 +107,10 @@ def mirror_sigma(beta: float) -> np.ndarray:
 class HomokineticCoupling:
     """The plane-symmetric coupling ``S1 R1 S2 R2`` + ``R3`` of Sect. 4.2.6.
 
-    Parameters (shaft 1's body coordinates, at ``phi1 = 0``; ``S1`` at the origin)
+    All geometry is given in shaft 1's body coordinates (those of ``phi1 = 0``),
+    with the ball ``S1`` at the origin.
+
+    Parameters
     ----------
     p1
         A point of the axis of ``R1``.
@@ -120,8 +123,10 @@ class HomokineticCoupling:
     bearing
         Distance of the bearings from ``O`` (for drawing and the frame joints).
 
+    Notes
+    -----
     The default dimensions allow full turns of ``phi1`` for shaft angles up to
-    45° (the closure Jacobian stays regular; see the tests).
+    about 45° (the closure Jacobian stays regular; see the tests).
     """
 
     p1: tuple[float, float, float] = (-1.0, 1.0, 0.0)
@@ -409,7 +414,7 @@ def hooke_mechanism(phi1: float, beta: float, held: bool = True) -> Mechanism:
 # --------------------------------------------------------------------------- drawing
 @dataclass
 class CouplingRenderer:
-    """Side-by-side 3-D view of the homokinetic coupling and Hooke's joint, for :func:`frame_explorer`.
+    """Side-by-side 3-D view of the homokinetic coupling and Hooke's joint, for :func:`~mobilitylab.explorer.frame_explorer`.
 
     ``renderer(phi1=..., beta=...)`` (angles in degrees) returns one reused
     matplotlib figure: left the plane-symmetric coupling (closure solved by
