@@ -36,6 +36,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from book_toc import toc_files
+
 CHROMIUM = Path("/usr/bin/chromium")
 if not CHROMIUM.exists():
     pytest.skip(
@@ -75,21 +77,6 @@ ALLOWED_CONSOLE_ERRORS = [
 WIDGET_VIEW = 'script[type="application/vnd.jupyter.widget-view+json"]'
 
 
-def toc_files(book: Path = BOOK) -> list[str]:
-    """Docnames of ``_toc.yml`` (root first), as written there, without suffix."""
-    toc = yaml.safe_load((book / "_toc.yml").read_text(encoding="utf-8"))
-    files = [toc["root"]]
-
-    def walk(entries):
-        for entry in entries or []:
-            if "file" in entry:
-                files.append(str(entry["file"]))
-            walk(entry.get("sections"))
-
-    walk(toc.get("chapters"))
-    for part in toc.get("parts") or []:
-        walk(part.get("chapters"))
-    return [re.sub(r"\.(md|ipynb)$", "", f) for f in files]
 
 
 def source_of(docname: str) -> Path:
@@ -349,7 +336,7 @@ def _operate_animation(page: Page, c: dict) -> list[str]:
 
 # --------------------------------------------------------------------------- tests
 
-PAGES = toc_files()
+PAGES = toc_files(BOOK)
 
 
 @pytest.mark.parametrize("docname", PAGES)
