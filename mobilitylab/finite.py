@@ -88,12 +88,52 @@ rank (relative tolerance ``rtol``), ``F = n_x - r`` the instantaneous mobility.
    With ``k = F`` the mechanism is then followed for ``path_steps`` steps of
    length ``h`` (:func:`finite_motion`), and the rank is recorded at every
    configuration found.
+5. Tangent cone, before ``k = 1`` is rejected.  At a bifurcation the random
+   slices can miss a real branch: the branch crosses the slice far from the
+   start ``M b`` when its tangent is nearly parallel to the slice, and
+   Gauss-Newton from a random first-order flex, far from the tangent of any
+   branch, does not converge (the flat quadrilateral tiling, whose folded
+   family passes through it, is the example of :mod:`mobilitylab.tilings`).
+   The tangent of every curve of assembled configurations through ``x = 0``
+   lies in the *second-order tangent cone*: the unit flexes ``v = V a`` with
+   ``Q_j(a, a) = 0`` for every self-stress ``j``.  So before ``k = 1`` fails
+   (and in particular before the answer 0 is given when the prestress test did
+   not decide) we search that cone: minimise ``sum_j Q_j(a, a)^2`` on the unit
+   sphere (Levenberg-Marquardt in its tangent plane) from :data:`CONE_STARTS`
+   seeded random starts, the eigenvectors of every ``Q_j`` and those of
+   ``sum_j Q_j^2``, and accept ``a`` when
+   ``sqrt(sum_j Q_j(a, a)^2) <= CONE_TOL * s``, ``s`` the largest Frobenius
+   norm of the second-derivative forms on the flex space (one per residual
+   row; ``|Q_j| <= s``).  At most :data:`MAX_CONE_DIRECTIONS` distinct
+   directions are tried, each with both signs (a cusp has one half-branch).
+   For each, the second-order predictor ``x = d v + (d^2 / 2) u``, with ``u``
+   the least-squares solution of ``A u = -H(v, v)`` (solvable because
+   ``W^T H(v, v) = 0``), is corrected by Gauss-Newton on the closure equations
+   and the single slice condition ``v . x = d``, for ``d = h`` and ``d = h / 2``
+   (a curve through ``x = 0``, not another piece of the assembled set passing
+   nearby); both must converge (residual at most ``10 rtol``, within ``4 d``).
+   The point at ``h`` is then continued for ``max(path_steps, 3)`` steps of
+   ``h``, which must all succeed and move away from ``x = 0``.  Then ``k = 1``
+   passes (finite mobility at least 1); the slices of this search are marked
+   ``"tangent_cone": True`` in :attr:`FiniteResult.slices`, and the
+   continuation supplies :attr:`FiniteResult.path_ranks`.  A second-order flex
+   that does not extend (an obstruction of order ``p >= 3``) leaves a residual
+   of order ``h^p`` on the slice that Gauss-Newton cannot remove, and one
+   that grows along the continuation; the correction fails and the search
+   goes on.  If the cone is empty (up to ``CONE_TOL``) the configuration is
+   second-order rigid, hence isolated (by the curve selection lemma a
+   non-isolated configuration has an analytic curve through it, whose first
+   non-zero derivative is a second-order flex), and the answer 0 stands.
+   The search only helps ``k = 1``: a branch of dimension ``k >= 2`` through a
+   bifurcation that the random slices miss is reported with dimension 1.
 
 ``h`` is :data:`DEFAULT_STEP` ``= 0.02`` (radians, or ``0.02 L`` of slide): small
 against the size of the mechanism, large against the tolerances, so that an
 infinitesimal-only flex leaves a residual of order ``h^2 = 4e-4`` that no Newton
 iteration can remove.  A configuration closer than about ``h`` to another
-singular configuration can be misjudged; pass a smaller ``step``.
+singular configuration can be misjudged; pass a smaller ``step``.  So can a
+flex whose obstruction is of high order with a small coefficient: its residual
+``c h^p`` may fall below ``10 rtol``; a larger ``step`` separates it.
 
 Verdicts (:attr:`FiniteResult.verdict`)
 ---------------------------------------
@@ -125,6 +165,16 @@ Examples
 >>> r = finite_mobility(straight)
 >>> r.instantaneous, r.mobility, r.verdict
 (1, 0, 'shaky (infinitesimally mobile only)')
+
+The flat quadrilateral tiling is a bifurcation point of its folded family;
+the random slices miss the branches here, the tangent cone (step 5) finds one:
+
+>>> from mobilitylab.tilings import DEFAULT_QUAD, flat_patch, patch_mechanism
+>>> r = finite_mobility(patch_mechanism(flat_patch(DEFAULT_QUAD, 3, 3)))
+>>> r.instantaneous, r.mobility, r.verdict
+(4, 1, 'singular (rank changes)')
+>>> [s["k"] for s in r.slices if s["found"]], r.slices[-1].get("tangent_cone")
+([1], True)
 """
 
 from __future__ import annotations
@@ -151,6 +201,19 @@ RESIDUAL_FACTOR = 10.0
 
 MAX_NEWTON = 40
 """Most Gauss-Newton iterations of one correction."""
+
+CONE_TOL = 1e-8
+"""A unit flex coordinate vector ``a`` is a second-order flex (lies in the tangent cone) when
+``sqrt(sum_j Q_j(a, a)^2) <= CONE_TOL * max_j |Q_j|_F`` (module notes, step 5)."""
+
+CONE_STARTS = 16
+"""Random starts of the tangent-cone search, besides the eigenvectors of the forms."""
+
+CONE_ITERATIONS = 60
+"""Levenberg-Marquardt iterations of the tangent-cone search (all starts at once)."""
+
+MAX_CONE_DIRECTIONS = 8
+"""Most distinct tangent-cone directions (each with both signs) tried as branch tangents."""
 
 VERDICTS = ("rigid", "mobile", "shaky (infinitesimally mobile only)", "singular (rank changes)")
 """The verdicts for mechanisms whose finite mobility can be computed."""
@@ -570,6 +633,96 @@ def _prestress(Qs: np.ndarray, rng: np.random.Generator, iterations: int = 200) 
     return best_val, best_w
 
 
+def _tangent_cone(Qs: np.ndarray, size: float, rng: np.random.Generator) -> list[tuple[np.ndarray, float]]:
+    """Unit ``a`` (flex coordinates) with ``Q_j(a, a) = 0`` for every ``j``, distinct up to sign.
+
+    Minimises ``sum_j Q_j(a, a)^2`` on the unit sphere by Levenberg-Marquardt in
+    the tangent plane of the sphere, from :data:`CONE_STARTS` random starts, the
+    eigenvectors of every form and those of ``sum_j Q_j^2``, all at once.
+    ``size`` is the scale of the forms: the largest Frobenius norm of the
+    second-derivative forms ``S_i`` on the flex space, one per residual row,
+    of which the ``Q_j`` are the combinations by the (orthonormal)
+    self-stresses, so ``|Q_j| <= size``.  (The forms' own size would not do:
+    when they vanish up to round-off, every direction is second order.)
+    Returns ``(a, relative objective)`` for the accepted minima (objective
+    ``sqrt(sum_j Q_j(a, a)^2) / size <= CONE_TOL``), best first.
+    """
+    c, F = Qs.shape[0], Qs.shape[1]
+    Qn = Qs / size if size > 0 else np.zeros_like(Qs)
+    starts = [rng.normal(size=(CONE_STARTS, F))]
+    eig = [np.linalg.eigh(Q)[1].T for Q in Qn]
+    if len(eig) * F > 400:                               # keep the batch small for large patches
+        eig = [eig[j] for j in sorted(rng.choice(len(eig), size=max(1, 400 // F), replace=False))]
+    starts += eig
+    starts.append(np.linalg.eigh(np.einsum("jab,jbc->ac", Qn, Qn))[1].T)
+    A = np.concatenate(starts)
+    A /= np.linalg.norm(A, axis=1, keepdims=True)
+    eye = np.eye(F)
+
+    def objective(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        g = np.einsum("jab,sa,sb->sj", Qn, A, A)
+        return g, np.einsum("sj,sj->s", g, g)
+
+    g, f = objective(A)
+    lam = np.full(A.shape[0], 1e-6)
+    for _ in range(CONE_ITERATIONS):
+        if f.max() <= (0.01 * CONE_TOL) ** 2:
+            break
+        P = eye[None] - A[:, :, None] * A[:, None, :]            # tangent plane of the sphere
+        JP = 2 * np.einsum("jab,sb->sja", Qn, A) @ P
+        H = np.einsum("sja,sjb->sab", JP, JP) + A[:, :, None] * A[:, None, :] + lam[:, None, None] * eye
+        d = np.linalg.solve(H, -np.einsum("sja,sj->sa", JP, g)[..., None])[..., 0]
+        An = A + d
+        An /= np.linalg.norm(An, axis=1, keepdims=True)
+        gn, fn = objective(An)
+        better = fn <= f
+        A, g, f = np.where(better[:, None], An, A), np.where(better[:, None], gn, g), np.where(better, fn, f)
+        lam = np.clip(np.where(better, lam / 10, lam * 10), 1e-15, 1e6)
+    res = np.sqrt(f)
+    out: list[tuple[np.ndarray, float]] = []
+    for i in np.argsort(res, kind="stable"):
+        if res[i] > CONE_TOL:
+            break
+        if all(abs(float(A[i] @ b)) < 1 - 1e-6 for b, _ in out):
+            out.append((A[i].copy(), float(res[i])))
+    return out
+
+
+def _cone_branch(sm: _Scaled, J0: np.ndarray, v: np.ndarray, h: float, rtol: float, tol: float,
+                 steps: int) -> dict[str, Any]:
+    """Look for a branch of assembled configurations through ``x = 0`` with the tangent ``v``.
+
+    Second-order predictor ``x = d v + (d^2 / 2) u`` with ``J0 u = -H(v, v)``
+    (least squares), corrected by Gauss-Newton on the closure equations and the
+    slice ``v . x = d``, for ``d = h`` and ``d = h / 2``; then ``steps`` steps of
+    continuation from the point at ``h``.  ``ok`` when both corrections converge
+    within ``4 d`` and the continuation goes all the way, moving away from ``x = 0``.
+    """
+    H = sm.model.second_derivative(v * sm.vs)
+    u = _lstsq(J0, -H)
+    out: dict[str, Any] = {"ok": False, "x": None, "residual": np.inf, "distance": np.inf, "path": None}
+    for d in (h, h / 2):
+        ok, x, res, _ = _correct(sm, d * v + d * d / 2 * u, v[:, None], np.array([d]), tol, radius=4 * d)
+        dist = float(np.linalg.norm(x))
+        ok = ok and dist <= 4 * d
+        if d == h:
+            out.update(x=x, residual=res, distance=dist)
+        if not ok:
+            out["why"] = f"no assembled configuration on the slice at distance {d:g}"
+            return out
+    x1 = out["x"]
+    xs, ranks, residuals, stopped = _continue(sm, x1, x1 / np.linalg.norm(x1), steps, h, rtol, tol)
+    out["path"] = (xs, ranks, residuals)
+    if stopped is not None:
+        out["why"] = f"the continuation from it stopped: {stopped}"
+        return out
+    if np.linalg.norm(xs[-1]) < out["distance"] + steps * h / 2:
+        out["why"] = "the continuation from it does not move away from the configuration"
+        return out
+    out["ok"] = True
+    return out
+
+
 # --------------------------------------------------------------------------- results
 @dataclass
 class FiniteResult:
@@ -600,7 +753,9 @@ class FiniteResult:
         positive means prestress stable.
     slices
         For every slice tried: ``k``, whether an assembled configuration was
-        found, its residual and its distance from the start.
+        found, its residual and its distance from the start; the slices along
+        second-order flexes (module notes, step 5) also have ``"tangent_cone": True``
+        and ``"why"``: why the branch test failed (``None`` when it passed).
     path_ranks
         Rank of the loop Jacobian at each configuration found along the
         continuation and on the slices (the first is the start).
@@ -707,7 +862,8 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     # second order
     W = U[:, r0:]
     c = W.shape[1]
-    Qs = np.einsum("rc,rab->cab", W, sm.forms(V))
+    S2 = sm.forms(V)
+    Qs = np.einsum("rc,rab->cab", W, S2)
     out.second_order_forms = Qs
     margin, _ = _prestress(Qs, rng)
     out.prestress_margin = margin
@@ -719,6 +875,33 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     # slicing: the largest k whose random slices meet the assembled configurations
     out.method = "slicing and continuation"
     found: dict[int, np.ndarray] = {}
+    cone_path: list[Any] = []          # the branch found along a tangent-cone direction, if any
+
+    def along_cone() -> bool:
+        """k = 1 along the second-order flexes (module notes, step 5)."""
+        size = float(np.linalg.norm(S2.reshape(S2.shape[0], -1), axis=1).max())
+        cone = _tangent_cone(Qs, size, np.random.default_rng([seed, 1]))
+        tried = 0
+        for a, _ in cone[:MAX_CONE_DIRECTIONS]:
+            for sign in (1.0, -1.0):
+                br = _cone_branch(sm, J0, sign * (V @ a), step, rtol, tol, max(path_steps, 3))
+                tried += 1
+                out.slices.append({"k": 1, "found": br["ok"], "residual": br["residual"],
+                                   "distance": br["distance"], "tangent_cone": True,
+                                   "why": br.get("why")})
+                if br["ok"]:
+                    found[1] = br["x"]
+                    cone_path.append(br["path"])
+                    out.notes.append("the random slices of dimension 1 missed; a branch was found along a "
+                                     "second-order flex (tangent cone) and followed for "
+                                     f"{len(br['path'][0]) - 1} steps")
+                    return True
+        if cone:
+            out.notes.append(f"{len(cone)} second-order flex direction(s) found; {tried} tried, none extends "
+                             f"to a curve of assembled configurations")
+        else:
+            out.notes.append("no second-order flex found: the tangent cone is {0} to the search's tolerance")
+        return False
 
     def passes(k: int) -> bool:
         for _ in range(samples):
@@ -733,7 +916,7 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
             if ok:
                 found[k] = x
                 return True
-        return False
+        return k == 1 and along_cone()
 
     lo, hi = 0, F          # passes(lo) holds (k = 0: the configuration itself)
     if passes(F):
@@ -751,7 +934,11 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     for k in sorted(found):
         _, J = sm.eval(found[k])
         ranks.append(_rank(J, rtol))
-    if finite == F and path_steps > 0:
+    if cone_path:
+        xs, pr, res = cone_path[0]
+        ranks += pr[1:]
+        out.path_residuals = [float(np.linalg.norm(sm.eval(x0)[0]))] + res
+    elif finite == F and path_steps > 0:
         xs, pr, res, stopped = _continue(sm, x0, V[:, 0], path_steps, step, rtol, tol)
         ranks += pr[1:]
         out.path_residuals = res

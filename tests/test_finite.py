@@ -409,3 +409,120 @@ def test_slides_are_measured_in_length_scales():
     assert np.allclose(p100.q[:, :3], p1.q[:, :3], atol=1e-9)
     assert np.allclose(p100.q[:, 3], 100 * p1.q[:, 3], atol=1e-7)
     assert finite_mobility(slider_crank(100.0)).mobility == 1
+
+
+# --------------------------------------------------------------------------- bifurcations: the tangent cone
+def flat_tiling(N, Q=None):
+    import mobilitylab.tilings as T
+    return T.patch_mechanism(T.flat_patch(T.DEFAULT_QUAD if Q is None else Q, N, N))
+
+
+NONCONVEX_QUAD = np.array([[0.0, 0.0], [2.0, 0.0], [0.8, 0.6], [0.0, 2.0]])
+
+
+@pytest.mark.parametrize("N", [2, 3, 4])
+def test_flat_tiling_is_a_bifurcation_of_mobility_one(N):
+    """The folded family passes through the flat state (phi1 -> 0): finite mobility 1."""
+    r = finite_mobility(flat_tiling(N))
+    assert (r.instantaneous, r.mobility, r.verdict) == (2 * N - 2, 1, "singular (rank changes)")
+    assert r.method == "slicing and continuation"
+    assert max(r.path_ranks) > r.rank                    # the rank rises off the flat state
+    assert max(s["k"] for s in r.slices if s["found"]) == 1
+
+
+def test_flat_tiling_3x3_is_found_along_the_tangent_cone():
+    """The random slices of dimension 1 miss the branch; a second-order flex finds it."""
+    r = finite_mobility(flat_tiling(3))
+    ones = [s for s in r.slices if s["k"] == 1]
+    assert not any(s["found"] for s in ones if not s.get("tangent_cone"))
+    hit = [s for s in ones if s.get("tangent_cone") and s["found"]]
+    assert len(hit) == 1 and hit[0]["residual"] < 1e-12 and 0.02 <= hit[0]["distance"] < 0.03
+    assert len(r.path_ranks) == 1 + 1 + 4 and len(set(r.path_ranks[1:])) == 1
+    assert max(r.path_residuals) < 1e-12
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_flat_and_folded_at_zero_agree(seed):
+    import mobilitylab.tilings as T
+    flat = finite_mobility(flat_tiling(3), seed=seed)
+    fold0 = finite_mobility(T.patch_mechanism(T.folded_patch(T.DEFAULT_QUAD, 3, 3, 0.0).vertices), seed=seed)
+    assert (flat.instantaneous, flat.mobility, flat.verdict) == (fold0.instantaneous, fold0.mobility,
+                                                                 fold0.verdict) == (4, 1, "singular (rank changes)")
+
+
+def test_folded_tiling_stays_mobile():
+    import mobilitylab.tilings as T
+    for N in (3, 4):
+        r = finite_mobility(T.patch_mechanism(T.folded_patch(T.DEFAULT_QUAD, N, N, 0.6).vertices))
+        assert (r.instantaneous, r.mobility, r.verdict) == (1, 1, "mobile")
+        assert not any(s.get("tangent_cone") for s in r.slices)
+
+
+def test_tangent_cone_of_the_flat_cluster_has_the_two_modes():
+    """The flat vertex of four tiles: the cone is two lines (the two folding modes), both real."""
+    m = flat_tiling(2)
+    model = LoopModel(m)
+    r = finite_mobility(m)
+    Qs = r.second_order_forms
+    S2 = model.second_order_forms(r.flexes)                 # no slides: x = q
+    cone = finite_mod._tangent_cone(Qs, float(np.linalg.norm(S2.reshape(S2.shape[0], -1), axis=1).max()),
+                                    np.random.default_rng(0))
+    assert len(cone) == 2
+    for a, res in cone:
+        assert res <= finite_mod.CONE_TOL
+        assert np.allclose(np.einsum("jab,a,b->j", Qs, a, a), 0, atol=1e-12)
+
+
+def test_nonconvex_cluster_cannot_move():
+    r = finite_mobility(flat_tiling(2, NONCONVEX_QUAD))
+    assert (r.instantaneous, r.mobility, r.verdict) == (2, 0, SHAKY)
+
+
+@pytest.mark.parametrize("m", [flat_tiling(2, NONCONVEX_QUAD), two_bars(), triangles((1.0, 2.0, 1.5))],
+                         ids=["nonconvex cluster", "two bars", "unequal bars"])
+def test_false_second_order_flexes_do_not_extend(monkeypatch, m):
+    """Without the prestress test, and with every direction passed off as second order, the
+    corrections along them must still fail: these mechanisms have no configuration nearby."""
+    monkeypatch.setattr(finite_mod, "_prestress", lambda Qs, rng: (-1.0, None))
+    r = finite_mobility(m)
+    assert (r.mobility, r.verdict) == (0, SHAKY)
+    assert not any(s.get("tangent_cone") for s in r.slices)          # the true cone is empty
+    assert any("no second-order flex" in n for n in r.notes)
+
+    def every_direction(Qs, size, rng):
+        F = Qs.shape[1]
+        A = np.vstack([np.eye(F), rng.normal(size=(4, F))])
+        return [(a / np.linalg.norm(a), 0.0) for a in A]
+
+    monkeypatch.setattr(finite_mod, "_tangent_cone", every_direction)
+    r = finite_mobility(m)
+    assert (r.mobility, r.verdict) == (0, SHAKY)
+    cone = [s for s in r.slices if s.get("tangent_cone")]
+    assert cone and not any(s["found"] for s in cone)
+
+
+def osculating_trammel(theta=0.25, lam=0.05, length=2.0):
+    """An elliptic trammel (rod sliding on the two axes) whose tracing point is pinned to a bar from
+    its centre of curvature, of the length of the radius of curvature: the bar's circle osculates the
+    ellipse, so the flex is second order (Q = 0) but the curvature of the ellipse changes along it."""
+    p, q = (1 - lam) * length, lam * length
+    A, B = (length * np.cos(theta), 0.0), (0.0, length * np.sin(theta))
+    C = (p * np.cos(theta), q * np.sin(theta))
+    K = ((p * p - q * q) / p * np.cos(theta) ** 3, (q * q - p * p) / q * np.sin(theta) ** 3)
+    return Mechanism([Joint("P", ("frame", "s1"), axis=(1, 0)), Joint("R", ("s1", "rod"), point=A),
+                      Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "rod"), point=B),
+                      Joint("R", ("rod", "link"), point=C), Joint("R", ("link", "frame"), point=K)],
+                      motion="planar")
+
+
+def test_second_order_flex_with_a_third_order_obstruction_is_shaky():
+    m = osculating_trammel()
+    r = finite_mobility(m)
+    assert np.abs(r.second_order_forms).max() < 1e-12        # second order does not decide
+    assert r.method == "slicing and continuation"
+    assert (r.instantaneous, r.mobility, r.verdict) == (1, 0, SHAKY)
+    cone = [s for s in r.slices if s.get("tangent_cone")]
+    assert len(cone) == 2 and not any(s["found"] for s in cone)  # +v and -v tried, neither extends
+    # the circle about the centre of the ellipse (lam = 1/2) is a real motion
+    r = finite_mobility(osculating_trammel(lam=0.5))
+    assert r.mobility == 1
