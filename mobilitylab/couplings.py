@@ -458,7 +458,13 @@ class CouplingRenderer:
         i = int(np.argmin(np.abs(np.angle(np.exp(1j * (grid - np.radians(phi1_deg)))))))
         return self.coupling.solve(np.radians(phi1_deg), np.radians(beta_deg), sols[i])
 
-    def __call__(self, phi1: float, beta: float) -> Any:
+    def segments(self, phi1: float, beta: float) -> tuple[list, list, float, float]:
+        """What to draw at ``phi1, beta`` (degrees): two lists of ``(points, style)`` and both ``phi2``.
+
+        The lists (left: homokinetic coupling, right: Hooke's joint) always have
+        the same length and order, so a renderer can make its artists once and
+        then only move them.
+        """
         cp = self.coupling
         b = np.radians(beta)
         p1 = np.radians(phi1)
@@ -466,68 +472,76 @@ class CouplingRenderer:
         T = cp.transforms(p1, b, x)
         pts = cp.body_points()
         e2 = shaft2_axis(b)
-        for ax in self.axes:
-            ax.cla()
-            ax.set_axis_off()
-            ax.view_init(elev=24, azim=-62)
-            half = 2.1
-            ax.set_xlim(-half, half)
-            ax.set_ylim(-half, half)
-            ax.set_zlim(-half, half)
-            ax.set_box_aspect((1, 1, 1))
+        L = cp.bearing
 
         def world(body: str, y: np.ndarray) -> np.ndarray:
             R, t = T[body]
             return y @ R.T + t
 
-        ax = self.axes[0]
+        left: list = []
         for body in ("1", "2"):
             w = world(body, pts[body])
             col = BODY_COLORS[int(body)]
-            ax.plot(*w[:2].T, color=col, lw=4)                        # the shaft
-            ax.plot(*w[[2, 3]].T, color=col, lw=2)                    # arm to the revolute
-            ax.plot(*w[[4, 5]].T, color="k", lw=1.5)                  # revolute axis
+            left += [(w[:2], dict(color=col, lw=4)),                   # the shaft
+                     (w[[2, 3]], dict(color=col, lw=2)),               # arm to the revolute
+                     (w[[4, 5]], dict(color="k", lw=1.5))]             # revolute axis
         for body in ("3", "4"):
-            w = world(body, pts[body])
-            ax.plot(*w[:2].T, color=BODY_COLORS[int(body)], lw=2.5)
+            left.append((world(body, pts[body])[:2], dict(color=BODY_COLORS[int(body)], lw=2.5)))
         ball = cp.ball_from_shaft1(p1, x[1])
-        ax.scatter(*np.array([[0, 0, 0], ball]).T, s=30, color="k", depthshade=False)
+        left.append((np.array([[0.0, 0.0, 0.0], ball]), dict(color="k", marker="o", ms=5, ls="")))
         n = sigma_normal(b)
         t1 = np.array([0.0, 0.0, 1.0])
         t2 = np.cross(n, t1)
-        sq = np.array([s * 2.2 * t1 + r * 2.2 * t2 for s, r in ((-1, -1), (-1, 1), (1, 1), (1, -1), (-1, -1))])
-        ax.plot(*sq.T, color="0.6", lw=0.8, ls="--")
-        self._flags(ax, p1, x[0], b)
-        ax.set_title(f"plane-symmetric coupling\nφ2 = {np.degrees(x[0]) % 360:6.1f}°", fontsize=9)
+        sq = np.array([u * 2.0 * t1 + v * 2.0 * t2 for u, v in ((-1, -1), (-1, 1), (1, 1), (1, -1), (-1, -1))])
+        left.append((sq, dict(color="0.6", lw=0.8, ls="--")))
+        left += self._flags(p1, float(x[0]), b)
 
-        ax = self.axes[1]
         phi2h = float(hooke_output_angle(p1, b))
-        L = cp.bearing
-        ax.plot(*np.array([[-L, 0, 0], [-0.8, 0, 0]]).T, color=BODY_COLORS[1], lw=4)
-        ax.plot(*np.array([0.8 * e2, L * e2]).T, color=BODY_COLORS[2], lw=4)
         a = Rx(p1) @ np.array([0.0, 0.0, 0.9])
         bb = 0.9 * (np.cos(phi2h) * np.array([-np.sin(b), np.cos(b), 0.0]) + np.sin(phi2h) * np.array([0, 0, 1.0]))
+        right: list = [(np.array([[-L, 0, 0], [-0.8, 0, 0]]), dict(color=BODY_COLORS[1], lw=4)),
+                       (np.array([0.8 * e2, L * e2]), dict(color=BODY_COLORS[2], lw=4))]
         for arm, base, col in ((a, np.array([-0.8, 0, 0]), BODY_COLORS[1]), (bb, 0.8 * e2, BODY_COLORS[2])):
-            ax.plot(*np.array([base + arm, arm, -arm, base - arm]).T, color=col, lw=2)   # the yoke
-        ax.plot(*np.array([a, -a]).T, color=BODY_COLORS[3], lw=3)                     # the cross
-        ax.plot(*np.array([bb, -bb]).T, color=BODY_COLORS[3], lw=3)
-        self._flags(ax, p1, phi2h, b)
-        ax.set_title(f"Hooke's joint\nφ2 = {np.degrees(phi2h) % 360:6.1f}°", fontsize=9)
+            right.append((np.array([base + arm, arm, -arm, base - arm]), dict(color=col, lw=2)))   # the yoke
+        right.append((np.array([a, -a]), dict(color=BODY_COLORS[3], lw=3)))                        # the cross
+        right.append((np.array([bb, -bb]), dict(color=BODY_COLORS[3], lw=3)))
+        right += self._flags(p1, phi2h, b)
+        return left, right, float(x[0]), phi2h
+
+    def __call__(self, phi1: float, beta: float) -> Any:
+        left, right, phi2, phi2h = self.segments(phi1, beta)
+        if not hasattr(self, "_artists"):
+            self._artists = []
+            for ax, items in zip(self.axes, (left, right)):
+                ax.set_axis_off()
+                ax.view_init(elev=24, azim=-62)
+                half = 2.1
+                ax.set_xlim(-half, half)
+                ax.set_ylim(-half, half)
+                ax.set_zlim(-half, half)
+                ax.set_box_aspect((1, 1, 1))
+                self._artists.append([ax.plot(*P.T, **style)[0] for P, style in items])
+        else:
+            for artists, items in zip(self._artists, (left, right)):
+                for artist, (P, _) in zip(artists, items):
+                    artist.set_data_3d(*P.T)
+        self.axes[0].set_title(f"plane-symmetric coupling\nφ2 = {np.degrees(phi2) % 360:6.1f}°", fontsize=9)
+        self.axes[1].set_title(f"Hooke's joint\nφ2 = {np.degrees(phi2h) % 360:6.1f}°", fontsize=9)
         self.caption.set_text(f"φ1 = {phi1:.1f}°, shaft angle β = {beta:.0f}°")
         return self.figure
 
-    def _flags(self, ax: Any, phi1: float, phi2: float, beta: float) -> None:
-        """A radial flag near each bearing showing the shaft's turning angle."""
+    def _flags(self, phi1: float, phi2: float, beta: float) -> list:
+        """A radial flag near each bearing (line and tip) showing the shaft's turning angle."""
         L = self.coupling.bearing
-        f1 = Rx(phi1) @ np.array([0.0, 0.0, 0.8])
         base1 = np.array([-0.75 * L, 0, 0])
-        ax.plot(*np.array([base1, base1 + f1]).T, color=BODY_COLORS[1], lw=3)
-        ax.scatter(*(base1 + f1), color=BODY_COLORS[1], s=18, depthshade=False)
-        R2 = Rz(beta) @ Rx(phi2)
+        tip1 = base1 + Rx(phi1) @ np.array([0.0, 0.0, 0.8])
         base2 = 0.75 * L * shaft2_axis(beta)
-        tip2 = base2 + R2 @ np.array([0.0, 0.0, 0.8])
-        ax.plot(*np.array([base2, tip2]).T, color=BODY_COLORS[2], lw=3)
-        ax.scatter(*tip2, color=BODY_COLORS[2], s=18, depthshade=False)
+        tip2 = base2 + Rz(beta) @ Rx(phi2) @ np.array([0.0, 0.0, 0.8])
+        out = []
+        for base, tip, col in ((base1, tip1, BODY_COLORS[1]), (base2, tip2, BODY_COLORS[2])):
+            out.append((np.array([base, tip]), dict(color=col, lw=3)))
+            out.append((tip[None, :], dict(color=col, marker="o", ms=4, ls="")))
+        return out
 
 
 # --------------------------------------------------------------------------- catalogue
