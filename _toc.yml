@@ -10,10 +10,10 @@ chapters:
 - file: book/five_point_contact
 - file: book/shaky_truss
 - file: book/four_fourbars
+- file: book/bricard_trihedral
 - file: book/bricard_line_symmetric
 - file: book/homokinetic
 - file: book/tilings
-- file: book/bricard_trihedral
 - file: book/performance
 # --- back matter (keep last) ---
 - file: book/api
