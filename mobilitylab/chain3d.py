@@ -60,6 +60,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from .errors import MechanismError
+from .kinematics import rotation
 from .model import Joint, Mechanism
 
 __all__ = [
@@ -85,15 +86,12 @@ BODY_COLORS = ["#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
 
 
 def rotation_about(axis: Sequence[float], angle: float) -> np.ndarray:
-    """Rotation matrix of a right-handed rotation by ``angle`` about the unit ``axis`` (Rodrigues).
+    """Rotation matrix of a right-handed rotation by ``angle`` about ``axis`` (:func:`mobilitylab.kinematics.rotation`).
 
     >>> np.round(rotation_about([0, 0, 1], np.pi / 2) @ [1, 0, 0], 12)
     array([0., 1., 0.])
     """
-    u = np.asarray(axis, float)
-    u = u / np.linalg.norm(u)
-    K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * (K @ K)
+    return rotation(axis, angle)
 
 
 def rotations_from_book(matrices: Sequence[np.ndarray]) -> np.ndarray:

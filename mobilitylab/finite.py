@@ -186,7 +186,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import MechanismError
-from .instantaneous import DEFAULT_RTOL, instantaneous_mobility, scale_vector
+from .instantaneous import DEFAULT_RTOL, instantaneous_mobility, numerical_rank, scale_vector
 from .kinematics import group, transform_direction, transform_point
 from .model import Mechanism, with_geometry
 
@@ -511,13 +511,6 @@ def _lstsq(G: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return scipy.linalg.lstsq(G, rhs, lapack_driver="gelsy", check_finite=False, cond=1e-12)[0]
 
 
-def _rank(J: np.ndarray, rtol: float) -> int:
-    if J.size == 0:
-        return 0
-    s = np.linalg.svd(J, compute_uv=False)
-    return int(np.sum(s > rtol * s[0])) if s[0] > 0 else 0
-
-
 class _Scaled:
     """The model in the dimensionless variables ``x = q / var_scale``."""
 
@@ -600,7 +593,7 @@ def _continue(sm: _Scaled, x0: np.ndarray, t0: np.ndarray, steps: int, h: float,
         residuals.append(res)
     if len(ranks) < len(xs):
         _, J = sm.eval(x)
-        ranks.append(_rank(J, rtol) if J.size else 0)
+        ranks.append(numerical_rank(J, rtol))
     return xs, ranks, residuals, stopped
 
 
@@ -933,7 +926,7 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     ranks = [r0]
     for k in sorted(found):
         _, J = sm.eval(found[k])
-        ranks.append(_rank(J, rtol))
+        ranks.append(numerical_rank(J, rtol))
     if cone_path:
         xs, pr, res = cone_path[0]
         ranks += pr[1:]

@@ -55,6 +55,7 @@ import numpy as np
 
 from .catalogue import register
 from .errors import MechanismError
+from .kinematics import rotation
 from .model import Joint, Mechanism
 
 DEFAULT_QUAD = np.array([[0.0, 0.0], [1.2, 0.0], [1.0, 1.0], [0.1, 0.8]])
@@ -244,18 +245,6 @@ def cluster_axes(alphas: Sequence[float]) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- the spherical four-bar
-def rotation(axis: Sequence[float], angle: float) -> np.ndarray:
-    """Rotation matrix about the unit ``axis`` by ``angle`` (Rodrigues).
-
-    >>> rotation([0, 0, 1], np.pi / 2).round(12).tolist()[0]
-    [0.0, -1.0, 0.0]
-    """
-    u = np.asarray(axis, float)
-    u = u / np.linalg.norm(u)
-    K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
-
-
 def _angle_about(R: np.ndarray, u: np.ndarray) -> float:
     """The angle of the rotation ``R`` about the unit axis ``u`` (``R`` must fix ``u``)."""
     helper = np.eye(3)[int(np.argmin(np.abs(u)))]
