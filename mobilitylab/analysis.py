@@ -133,6 +133,8 @@ def report(result: dict[str, Any]) -> str:
             lines.append(f"    {group}: {k}")
     if result["finite"] is not None:
         lines.append(f"  {'finite (local) mobility:':<34} {result['finite']} ({result['verdict']})")
+    elif result["verdict"]:
+        lines.append(f"  {'finite (local) mobility:':<34} {result['verdict']}")
     for note in result["notes"]:
         lines.append(f"  note: {note}")
     return "\n".join(lines)

@@ -25,3 +25,8 @@ def test_without_geometry_only_counts():
 def test_report_mentions_rigid_subsystems():
     text = report(analyze(build("two systems sharing the fixed body")))
     assert "rigid subsystem: 0, a, b, c" in text
+
+
+def test_report_says_why_finite_is_unavailable():
+    text = report(analyze(build("five-point contact")))
+    assert "finite (local) mobility:" in text and "unavailable" in text
