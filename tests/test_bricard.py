@@ -21,8 +21,6 @@ def test_catalogue_entry_matches_expected():
     entry = entries()[b.NAME]
     r = analyze(build(b.NAME))
     for key, value in entry.expected.items():
-        if key == "finite" and r["finite"] is None:
-            continue   # mobilitylab.finite not available yet
         assert r[key] == value, key
 
 

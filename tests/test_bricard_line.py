@@ -95,8 +95,7 @@ def test_rank_and_finite_mobility(branch):
     for p1 in PHI1[:6]:
         r = analyze(bl.mechanism(p1, branch))
         assert (r["grubler"], r["instantaneous"], r["defect"]) == (0, 1, 1)
-        if r["finite"] is not None:
-            assert r["finite"] == 1
+        assert r["finite"] == 1
 
 
 def test_catalogue_entries_match_their_claims():

@@ -88,8 +88,7 @@ def test_rank_and_finite_mobility(held, F, d):
     assert m.n == 5
     r = analyze(m)
     assert (r["instantaneous"], r["defect"]) == (F, d)
-    if r["finite"] is not None:
-        assert r["finite"] == F
+    assert r["finite"] == F
 
 
 def test_rank_motion_has_equal_shaft_rates():

@@ -16,7 +16,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
-# What each example must give.  "finite" is checked only once the finite analysis exists.
+# What each example must give (through the command line, --json).
 EXPECTED: dict[str, dict] = {
     "planar_fourbar.json": {"motion": "planar", "bodies": 4, "joints": 4, "loops": 1, "grubler": 1,
                             "generic": 1, "instantaneous": 1, "defect": 0, "idle": 0, "finite": 1},
@@ -37,7 +37,7 @@ EXPECTED: dict[str, dict] = {
     "spatial_rssr.json": {"motion": "spatial", "sum_f": 8, "grubler": 2, "generic": 2, "instantaneous": 2,
                           "defect": 0, "idle": 1, "idle_bodies": {"coupler": 1}, "finite": 2},
     "five_point_contact.json": {"motion": "spatial", "bodies": 2, "joints": 1, "sum_f": 1, "grubler": 1,
-                                "instantaneous": 1, "defect": 0, "finite": 1},
+                                "instantaneous": 1, "defect": 0, "finite": None},   # point contacts: see verdict
 }
 
 # Bad files: the joint and the field the one-line message must name.
@@ -69,9 +69,9 @@ def test_example_results(name):
     assert proc.stderr == ""
     result = json.loads(proc.stdout)
     for key, value in EXPECTED[name].items():
-        if key == "finite" and result["finite"] is None:
-            continue        # the finite analysis is not available yet
         assert result[key] == value, f"{name}: {key} = {result[key]!r}, expected {value!r}"
+    if result["finite"] is None:
+        assert result["verdict"].startswith("unavailable: 'lines'"), result["verdict"]
     # the defect is the gap between the rank count and Grübler's count
     assert result["defect"] == result["instantaneous"] - result["grubler"]
     assert result["loops"] == result["joints"] - result["bodies"] + 1

@@ -118,8 +118,7 @@ def test_rank_and_finite_agree_with_the_classification(generic_solutions):
         for p in pts[rng.choice(len(pts), size=min(3, len(pts)), replace=False)] if len(pts) else []:
             r = analyze(GENERIC.mechanism(*p, m))
             assert (r["instantaneous"], r["defect"]) == (1, 0)
-            if r["finite"] is not None:
-                assert r["finite"] == 1
+            assert r["finite"] == 1
 
 
 def test_parallelograms_make_the_constraints_identical():

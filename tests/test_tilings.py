@@ -202,8 +202,8 @@ def test_rank_analysis_of_patches():
         assert pflat.mobility == N + M - 2
 
 
-def test_finite_if_available():
-    finite = pytest.importorskip("mobilitylab.finite")
+def test_finite_mobility_of_folded_and_perturbed_patches():
+    from mobilitylab import finite
     r = finite.finite_mobility(T.patch_mechanism(T.folded_patch(Q, 3, 3, 0.6).vertices))
     assert r.mobility == 1
     r = finite.finite_mobility(T.patch_mechanism(
