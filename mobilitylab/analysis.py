@@ -8,12 +8,12 @@
 
 from __future__ import annotations
 
-import importlib
 from typing import Any, Iterable
 
 import numpy as np
 
 from .errors import MechanismError
+from .finite import finite_mobility
 from .generic import generic_mobility
 from .grubler import grubler_of
 from .instantaneous import DEFAULT_RTOL, instantaneous_mobility
@@ -21,13 +21,6 @@ from .model import Mechanism
 
 ANALYSES = ("counts", "grubler", "generic", "instantaneous", "idle", "finite")
 """Names accepted by ``only`` (``instantaneous`` also gives ``defect``)."""
-
-
-def _finite_module():
-    try:
-        return importlib.import_module("mobilitylab.finite")
-    except ModuleNotFoundError:
-        return None
 
 
 def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
@@ -78,6 +71,7 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
     if geometric and not mechanism.has_geometry:
         out["notes"].append("no geometry (or not for every joint): only the counts are given")
         return out
+    r = None
     if wanted & {"instantaneous", "idle"}:
         r = instantaneous_mobility(mechanism, rtol=rtol)
         if "instantaneous" in wanted:
@@ -94,13 +88,9 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
             out["idle"] = r.idle
             out["idle_bodies"] = r.idle_bodies
     if "finite" in wanted:
-        mod = _finite_module()
-        if mod is None:
-            out["notes"].append("finite mobility is not available in this version")
-        else:
-            f = mod.finite_mobility(mechanism, rtol=rtol)
-            out["finite"] = f.mobility
-            out["verdict"] = f.verdict
+        f = finite_mobility(mechanism, rtol=rtol, instantaneous=r)
+        out["finite"] = f.mobility
+        out["verdict"] = f.verdict
     return out
 
 

@@ -186,7 +186,8 @@ import numpy as np
 import scipy.linalg
 
 from .errors import MechanismError
-from .instantaneous import DEFAULT_RTOL, instantaneous_mobility, numerical_rank, scale_vector
+from .instantaneous import (DEFAULT_RTOL, InstantaneousResult, instantaneous_mobility, numerical_rank,
+                            scale_vector)
 from .kinematics import group, transform_direction, transform_point
 from .model import Mechanism, with_geometry
 
@@ -790,7 +791,8 @@ def _verdict(finite: int, F: int, ranks: Sequence[int], r0: int) -> str:
 
 
 def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: float = DEFAULT_STEP,
-                    samples: int = 3, path_steps: int = 4, seed: int = 0) -> FiniteResult:
+                    samples: int = 3, path_steps: int = 4, seed: int = 0,
+                    instantaneous: InstantaneousResult | None = None) -> FiniteResult:
     """Finite (local) mobility of ``mechanism`` at its given configuration.
 
     Parameters
@@ -810,6 +812,10 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
         Continuation steps taken to check that the rank stays constant.
     seed
         Seed of the random slices and of the prestress search.
+    instantaneous
+        The result of :func:`~mobilitylab.instantaneous.instantaneous_mobility`
+        for the same mechanism and ``rtol``, if already at hand (it is then
+        not computed again).
 
     Returns
     -------
@@ -820,7 +826,7 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     MechanismError
         If a joint has no geometry.
     """
-    inst = instantaneous_mobility(mechanism, rtol=rtol, self_stress=False)
+    inst = instantaneous or instantaneous_mobility(mechanism, rtol=rtol, self_stress=False)
     if _has_lines(mechanism):
         return FiniteResult(None, "unavailable: 'lines' (point contact) joints; their finite motion depends on "
                             "the contact surfaces, which the mechanism does not give",
