@@ -34,12 +34,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from mobilitylab import tilings as T  # noqa: E402
 from mobilitylab.generic import generic_mobility  # noqa: E402
 from mobilitylab.grubler import grubler_of  # noqa: E402
+from mobilitylab.finite import finite_mobility  # noqa: E402
 from mobilitylab.instantaneous import instantaneous_mobility  # noqa: E402
-
-try:
-    from mobilitylab.finite import finite_mobility  # noqa: E402
-except ModuleNotFoundError:          # pragma: no cover - the finite module is optional
-    finite_mobility = None
 
 SIZES = [2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 100]
 QUICK_SIZES = [2, 3, 4, 6]
@@ -49,9 +45,8 @@ ANALYSES: dict[str, Callable[[Any], Any]] = {
     "generic": lambda m: generic_mobility(m).mobility,
     "instantaneous (dense)": lambda m: instantaneous_mobility(m, method="dense").mobility,
     "instantaneous (sparse)": lambda m: instantaneous_mobility(m, method="sparse").mobility,
+    "finite": lambda m: finite_mobility(m).mobility,
 }
-if finite_mobility is not None:
-    ANALYSES["finite"] = lambda m: finite_mobility(m).mobility
 
 
 def patch(K: int):
