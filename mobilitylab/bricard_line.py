@@ -49,7 +49,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .catalogue import register
-from .chain3d import BODY_COLORS, ChainConfiguration, to_mechanism
+from .chain3d import BODY_COLORS, ChainConfiguration, thick_triangle, to_mechanism, write_meshes
 from .errors import MechanismError
 from .model import Mechanism
 
@@ -500,16 +500,6 @@ def body_plates(config: ChainConfiguration, leg: float = 0.5) -> np.ndarray:
     return out
 
 
-def _prism(tri: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray]:
-    n = np.cross(tri[1] - tri[0], tri[2] - tri[0])
-    n = n / np.linalg.norm(n)
-    h = 0.5 * thickness * n
-    verts = np.vstack([tri - h, tri + h])
-    faces = np.array([[0, 2, 1], [3, 4, 5], [0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4],
-                      [2, 0, 3], [2, 3, 5]])
-    return verts, faces
-
-
 def body_meshes(config: ChainConfiguration, leg: float = 0.5, thickness: float = 0.02,
                 rod: float = 0.025) -> list[Any]:
     """One ``trimesh.Trimesh`` per body: its plate plus two rods along its two joint axes.
@@ -525,7 +515,7 @@ def body_meshes(config: ChainConfiguration, leg: float = 0.5, thickness: float =
     plates = body_plates(config, leg)
     meshes = []
     for b in range(6):
-        v, f = _prism(plates[b], thickness)
+        v, f = thick_triangle(plates[b], thickness)
         parts = [trimesh.Trimesh(v, f, process=True)]
         for end in (1, 2):
             seg = np.array([plates[b][0], plates[b][end]])
@@ -546,22 +536,7 @@ def export_meshes(path: str | Path, config: ChainConfiguration, leg: float = 0.5
     ...     export_meshes(os.path.join(d, "b.glb"), solve(0.2)).stat().st_size > 0
     True
     """
-    import trimesh
-
-    path = Path(path)
-    meshes = body_meshes(config, leg)
-    suffix = path.suffix.lower()
-    if suffix == ".stl":
-        trimesh.util.concatenate(meshes).export(path)
-    elif suffix in (".glb", ".gltf", ".ply", ".obj"):
-        scene = trimesh.Scene()
-        for b, m in enumerate(meshes):
-            scene.add_geometry(m, node_name=f"body_{b}", geom_name=f"body_{b}")
-        scene.export(path)
-    else:
-        raise MechanismError(f"cannot export meshes as {suffix or 'a file without suffix'!r}: "
-                             "use .stl, .glb, .gltf, .ply or .obj")
-    return path
+    return write_meshes(path, body_meshes(config, leg))
 
 
 # --------------------------------------------------------------------------- frames for sliders

@@ -66,7 +66,7 @@ from .model import Joint, Mechanism
 __all__ = [
     "ChainConfiguration", "rotation_about", "rotations_from_book", "consistency_error",
     "to_mechanism", "common_perpendicular", "body_plates", "draw_chain", "update_chain", "ChainRenderer",
-    "chain_meshes", "chain_scene", "export_meshes", "triangle_intersection", "triangle_distance",
+    "chain_meshes", "chain_scene", "export_meshes", "write_meshes", "meshes_scene", "thick_triangle", "triangle_intersection", "triangle_distance",
     "plate_collisions", "BODY_COLORS", "GEOMETRY_TOL", "CONTACT_TOL",
 ]
 
@@ -495,8 +495,13 @@ class ChainRenderer:
 
 
 # --------------------------------------------------------------------------- meshes
-def _prism(tri: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices and faces of a triangle thickened symmetrically along its normal."""
+def thick_triangle(tri: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and faces of a triangle thickened symmetrically along its normal (a thin prism).
+
+    >>> v, f = thick_triangle(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), 0.1)
+    >>> v.shape, f.shape, float(v[:, 2].max())
+    ((6, 3), (8, 3), 0.05)
+    """
     n = np.cross(tri[1] - tri[0], tri[2] - tri[0])
     norm = np.linalg.norm(n)
     n = n / norm if norm > GEOMETRY_TOL else np.zeros(3)
@@ -522,7 +527,7 @@ def chain_meshes(config: ChainConfiguration, flap: float | Sequence[float] = 0.5
     plates = body_plates(config, flap)
     meshes = []
     for b in range(config.n_bodies):
-        parts = [_prism(tri, thickness) for tri in plates[b]]
+        parts = [thick_triangle(tri, thickness) for tri in plates[b]]
         verts = np.vstack([v for v, _ in parts])
         faces = np.vstack([f + 6 * i for i, (_, f) in enumerate(parts)])
         mesh = trimesh.Trimesh(verts, faces, process=False)
@@ -533,16 +538,21 @@ def chain_meshes(config: ChainConfiguration, flap: float | Sequence[float] = 0.5
     return meshes
 
 
-def chain_scene(config: ChainConfiguration, flap: float | Sequence[float] = 0.5,
-                thickness: float = 0.02) -> Any:
-    """A ``trimesh.Scene`` of the body meshes (``scene.show()`` in a notebook draws it inline)."""
+def meshes_scene(meshes: Sequence[Any]) -> Any:
+    """A ``trimesh.Scene`` of body meshes, each node named by its ``metadata['name']``."""
     import trimesh
 
     scene = trimesh.Scene()
-    for b, mesh in enumerate(chain_meshes(config, flap, thickness)):
-        scene.add_geometry(mesh, node_name=f"body_{config.body_names[b]}",
-                           geom_name=f"body_{config.body_names[b]}")
+    for b, mesh in enumerate(meshes):
+        name = str(mesh.metadata.get("name", f"body {b}")).replace(" ", "_")
+        scene.add_geometry(mesh, node_name=name, geom_name=name)
     return scene
+
+
+def chain_scene(config: ChainConfiguration, flap: float | Sequence[float] = 0.5,
+                thickness: float = 0.02) -> Any:
+    """A ``trimesh.Scene`` of the body meshes (``scene.show()`` in a notebook draws it inline)."""
+    return meshes_scene(chain_meshes(config, flap, thickness))
 
 
 def export_meshes(path: str | Path, config: ChainConfiguration, flap: float | Sequence[float] = 0.5,
@@ -571,14 +581,27 @@ def export_meshes(path: str | Path, config: ChainConfiguration, flap: float | Se
     ...     p.stat().st_size > 0
     True
     """
+    return write_meshes(path, chain_meshes(config, flap, thickness))
+
+
+def write_meshes(path: str | Path, meshes: Sequence[Any]) -> Path:
+    """Write body meshes to ``path``: ``.stl`` (all in one mesh, for a slicer) or ``.glb``/``.gltf``/``.ply``/``.obj``.
+
+    The scene formats keep the bodies apart, named by their ``metadata['name']`` and coloured.
+
+    Raises
+    ------
+    MechanismError
+        For an unknown suffix.
+    """
     import trimesh
 
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".stl":
-        trimesh.util.concatenate(chain_meshes(config, flap, thickness)).export(path)
+        trimesh.util.concatenate(list(meshes)).export(path)
     elif suffix in (".glb", ".gltf", ".ply", ".obj"):
-        chain_scene(config, flap, thickness).export(path)
+        meshes_scene(meshes).export(path)
     else:
         raise MechanismError(f"cannot export meshes as {suffix or 'a file without suffix'!r}: "
                              "use .stl, .glb, .gltf, .ply or .obj")
