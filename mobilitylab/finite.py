@@ -83,8 +83,23 @@ rank (relative tolerance ``rtol``), ``F = n_x - r`` the instantaneous mobility.
    configurations: solve ``residual(x) = 0, M^T x = b`` (``M`` a random
    orthonormal ``k``-frame in the flex space, ``|b| = h``) by Gauss-Newton from
    ``x = M b``.  The test is monotone in ``k``; the largest ``k`` that passes
-   (binary search) is the finite mobility.  A solution counts when its
-   residual is at most ``10 rtol`` and it lies within ``4 h`` of the start.
+   (binary search) is the finite mobility.  A solution ``x`` is a hit when its
+   residual is at most ``10 rtol`` and it lies within ``4 h`` of the start;
+   it counts only when confirmed as a tangent-cone branch is (step 5): the
+   slice in the same direction at distance ``h / 2`` (``M^T x = b / 2``) must
+   meet the assembled configurations too (within ``2 h``), and
+   ``max(path_steps, 3)`` continuation steps of ``h`` from ``x``, starting away
+   from ``x = 0``, must all succeed and move away from it.  Otherwise the
+   slice is recorded as not found, with the reason in its ``"why"``.  The
+   confirmation is needed because near-singular shaky configurations can leave
+   an irremovable residual ``c h^p`` below ``10 rtol`` (the elliptic trammel
+   whose tracing point is pinned to a bar from its centre of curvature, at
+   bar angle 0.1 and tracing point at 0.7 of the bar: about ``5e-9``); the
+   residual grows along the continuation, which stops (there the Jacobian
+   has full rank) or creeps.  Requiring Gauss-Newton to converge
+   quadratically to round-off instead was rejected: a real hit on a
+   partly shaky mechanism (a four-bar next to collinear bars) lies on a
+   singular slice system and converges only linearly.
    With ``k = F`` the mechanism is then followed for ``path_steps`` steps of
    length ``h`` (:func:`finite_motion`), and the rank is recorded at every
    configuration found.
@@ -717,6 +732,29 @@ def _cone_branch(sm: _Scaled, J0: np.ndarray, v: np.ndarray, h: float, rtol: flo
     return out
 
 
+def _confirm_hit(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, h: float, rtol: float, tol: float,
+                 steps: int) -> str | None:
+    """Confirm an ordinary slice hit ``x`` (``M^T x = b``, ``|b| = h``) as :func:`_cone_branch` confirms
+    a branch; ``None`` when confirmed, else why not (module notes, step 4).
+
+    The slice in the same direction at distance ``h / 2`` (``M^T x = b / 2``, from ``M b / 2``) must
+    meet the assembled configurations too, within ``2 h``, and ``steps`` steps of continuation from
+    ``x``, starting away from ``x = 0``, must all succeed and move away from it.  A residual that
+    Gauss-Newton cannot remove but that is below ``RESIDUAL_FACTOR * rtol`` at ``h`` (an obstruction
+    ``c h^p`` with a small ``c``) grows along the continuation, and the continuation stops or creeps.
+    """
+    ok, xh, _, _ = _correct(sm, M @ (b / 2), M, b / 2, tol, radius=2 * h)
+    if not (ok and float(np.linalg.norm(xh)) <= 2 * h):
+        return f"no assembled configuration on the same slice direction at distance {h / 2:g}"
+    dist = float(np.linalg.norm(x))
+    xs, _, _, stopped = _continue(sm, x, x / dist, steps, h, rtol, tol)
+    if stopped is not None:
+        return f"the continuation from it stopped: {stopped}"
+    if np.linalg.norm(xs[-1]) < dist + steps * h / 2:
+        return "the continuation from it does not move away from the configuration"
+    return None
+
+
 # --------------------------------------------------------------------------- results
 @dataclass
 class FiniteResult:
@@ -747,8 +785,10 @@ class FiniteResult:
         positive means prestress stable.
     slices
         For every slice tried: ``k``, whether an assembled configuration was
-        found, its residual and its distance from the start; the slices along
-        second-order flexes (module notes, step 5) also have ``"tangent_cone": True``
+        found, its residual and its distance from the start; an ordinary slice
+        whose Gauss-Newton correction converged also has ``"why"``: why its
+        confirmation (module notes, step 4) failed (``None`` when it passed);
+        the slices along second-order flexes (step 5) have ``"tangent_cone": True``
         and ``"why"``: why the branch test failed (``None`` when it passed).
     path_ranks
         Rank of the loop Jacobian at each configuration found along the
@@ -911,8 +951,12 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
             ok, x, res, _ = _correct(sm, M @ b, M, b, tol, radius=4 * step)
             dist = float(np.linalg.norm(x))
             ok = ok and dist <= 4 * step
-            out.slices.append({"k": k, "found": ok, "residual": res, "distance": dist})
+            entry: dict[str, Any] = {"k": k, "found": ok, "residual": res, "distance": dist}
             if ok:
+                why = _confirm_hit(sm, x, M, b, step, rtol, tol, max(path_steps, 3))
+                entry["found"], entry["why"] = why is None, why
+            out.slices.append(entry)
+            if entry["found"]:
                 found[k] = x
                 return True
         return k == 1 and along_cone()

@@ -526,3 +526,57 @@ def test_second_order_flex_with_a_third_order_obstruction_is_shaky():
     # the circle about the centre of the ellipse (lam = 1/2) is a real motion
     r = finite_mobility(osculating_trammel(lam=0.5))
     assert r.mobility == 1
+
+
+def trammel(theta, lam, length=2.0, rod=True):
+    """The elliptic trammel at the bar angle ``theta``, tracing point at the fraction ``lam`` of the bar
+    from the slider on the x axis; with ``rod``, the tracing point is pinned to a bar from the frame at
+    the centre of curvature of its ellipse, computed here from the derivatives of the parametrisation
+    ``c(t) = ((1 - lam) L cos t, lam L sin t)`` (independently of :func:`osculating_trammel`)."""
+    a, b = (1 - lam) * length, lam * length
+    c = np.array([a * np.cos(theta), b * np.sin(theta)])
+    d1 = np.array([-a * np.sin(theta), b * np.cos(theta)])
+    d2 = -c
+    cross = d1[0] * d2[1] - d1[1] * d2[0]
+    centre = c + (d1 @ d1) / cross * np.array([-d1[1], d1[0]])     # c + (1/kappa) * unit normal
+    joints = [Joint("P", ("frame", "s1"), axis=(1, 0)), Joint("R", ("s1", "bar"), point=(length * np.cos(theta), 0)),
+              Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "bar"), point=(0, length * np.sin(theta)))]
+    if rod:
+        joints += [Joint("R", ("bar", "rod"), point=tuple(c)), Joint("R", ("rod", "frame"), point=tuple(centre))]
+    return Mechanism(joints, motion="planar")
+
+
+def test_trammel_centre_of_curvature():
+    for theta, lam in [(0.1, 0.7), (0.25, 0.05), (0.6, 0.35)]:
+        mine = trammel(theta, lam).joints[-1].point
+        other = osculating_trammel(theta, lam).joints[-1].point
+        assert np.allclose(mine, other, atol=1e-12)
+
+
+@pytest.mark.parametrize("theta, lam", [(0.1, 0.7), (0.2, 0.8), (0.1, 0.3), (0.3, 0.7), (0.5, 0.2), (1.0, 0.4)])
+def test_osculating_trammel_with_a_tiny_obstruction_is_shaky(theta, lam):
+    """At (0.1, 0.7) and (0.2, 0.8) the residual on a slice at distance h is only ~5e-9, below the
+    acceptance threshold: the slice hit must be confirmed (h / 2 and a continuation) and is not."""
+    r = finite_mobility(trammel(theta, lam))
+    assert np.abs(r.second_order_forms).max() < 1e-12
+    assert (r.instantaneous, r.mobility, r.verdict) == (1, 0, SHAKY)
+    assert not any(s["found"] for s in r.slices)
+    if (theta, lam) == (0.1, 0.7):
+        hits = [s for s in r.slices if s.get("why") and not s.get("tangent_cone")]
+        assert hits and all(s["residual"] < 10 * finite_mod.DEFAULT_RTOL for s in hits)
+        assert all("continuation" in s["why"] for s in hits)
+
+
+@pytest.mark.parametrize("theta, lam", [(0.1, 0.7), (0.5, 0.2)])
+def test_plain_trammel_is_mobile(theta, lam):
+    r = finite_mobility(trammel(theta, lam, rod=False))
+    assert (r.instantaneous, r.mobility, r.verdict, r.method) == (1, 1, "mobile", "regular")
+
+
+def test_trammel_with_the_rod_from_the_centre_of_a_circle_is_mobile_by_a_confirmed_slice():
+    """lam = 1/2: the point traces a circle about the origin, the extra rod is redundant (self-stress,
+    second-order forms zero) and the ordinary slice hit passes the confirmation."""
+    r = finite_mobility(trammel(0.3, 0.5))
+    assert (r.instantaneous, r.mobility, r.verdict, r.method) == (1, 1, "mobile", "slicing and continuation")
+    hits = [s for s in r.slices if s["found"]]
+    assert len(hits) == 1 and hits[0]["why"] is None and not hits[0].get("tangent_cone")
