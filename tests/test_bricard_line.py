@@ -104,8 +104,6 @@ def test_catalogue_entries_match_their_claims():
                  "line-symmetric Bricard, rigid position"]:
         r = analyze(build(name))
         for key, value in cat[name].expected.items():
-            if key == "finite" and r["finite"] is None:
-                continue
             assert r[key] == value, (name, key)
 
 

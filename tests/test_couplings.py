@@ -116,8 +116,7 @@ def test_catalogue_entries():
                  "Hooke's joint, shaft 2 held"]:
         r = analyze(cat[name].builder())
         for key, value in cat[name].expected.items():
-            if r[key] is not None or key != "finite":
-                assert r[key] == value, (name, key)
+            assert r[key] == value, (name, key)
 
 
 # --------------------------------------------------------------------------- Hooke
