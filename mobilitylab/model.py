@@ -498,7 +498,6 @@ class Mechanism:
         self._index = {b: k for k, b in enumerate(order)}
         self.pairs: list[PairJoint] = pairs
         self.has_geometry = all(geometry_flags)
-        self.partial_geometry = any(geometry_flags) and not self.has_geometry
         if ground is None:
             ground = self.joints[0].bodies[0]
         if ground not in self._index:
