@@ -3,7 +3,7 @@
 import os
 
 # Kernels started by nbval inherit this: notebooks skip live-only extras
-# (mobilitylab.explorer.running_under_test()).
+# (mobilitylab.notebook.guard.running_under_test()).
 os.environ["MOBILITYLAB_NO_LIVE"] = "1"
 
 # `python -m mobilitylab` runs the command line when imported: not a test module.

@@ -23,10 +23,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from mobilitylab.generic import generic_mobility  # noqa: E402
-from mobilitylab.grubler import grubler_of  # noqa: E402
-from mobilitylab.instantaneous import instantaneous_mobility  # noqa: E402
-from mobilitylab.model import Joint, Mechanism  # noqa: E402
+from mobilitylab.analysis.generic import generic_mobility  # noqa: E402
+from mobilitylab.analysis.grubler import grubler_of  # noqa: E402
+from mobilitylab.analysis.instantaneous import instantaneous_mobility  # noqa: E402
+from mobilitylab.core.model import Joint, Mechanism  # noqa: E402
 
 
 def random_spatial_mechanism(n: int, m: int, seed: int = 0, geometry: bool = True) -> Mechanism:

@@ -1,4 +1,4 @@
-"""Benchmark of mobilitylab.finite: finite mobility of the catalogue and of large mechanisms.
+"""Benchmark of mobilitylab.analysis.finite: finite mobility of the catalogue and of large mechanisms.
 
 Runs with one BLAS thread unless ``OPENBLAS_NUM_THREADS`` is set.
 
@@ -20,9 +20,9 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np
 
-from mobilitylab.catalogue import build, entries
-from mobilitylab.finite import finite_mobility, finite_motion
-from mobilitylab.model import Joint, Mechanism
+from mobilitylab.analysis.finite import finite_mobility, finite_motion
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build, entries
 
 
 def parallel_bars(count: int, equal: bool = True, seed: int = 0) -> Mechanism:

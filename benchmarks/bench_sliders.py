@@ -2,7 +2,7 @@
 
 A *live* update is what a reader with a kernel waits for when a slider moves:
 solve the mechanism at the new value and redraw the figure (Agg canvas).  We
-also time the PNG encoding that :func:`mobilitylab.explorer.frame_explorer`
+also time the PNG encoding that :func:`mobilitylab.notebook.explorer.frame_explorer`
 adds for every precomputed frame.  Target: under 50 ms per live update.
 
 Other chapters add their explorer to :data:`SLIDERS`: a name mapped to a
@@ -28,8 +28,8 @@ import numpy as np  # noqa: E402
 
 
 def _trihedral_bricard() -> tuple[Callable[..., Any], list[dict[str, Any]]]:
-    from mobilitylab import bricard
-    from mobilitylab.chain3d import ChainRenderer
+    from mobilitylab.mechanisms import bricard_trihedral as bricard
+    from mobilitylab.viz.chains import ChainRenderer
 
     def solve(phi1: float, branch: int):
         return bricard.configuration(np.radians(phi1), branch)
@@ -42,8 +42,8 @@ def _trihedral_bricard() -> tuple[Callable[..., Any], list[dict[str, Any]]]:
 
 SLIDERS: dict[str, Callable[[], tuple[Callable[..., Any], list[dict[str, Any]]]]] = {
     "trihedral Bricard (Sect. 4.2.4)": _trihedral_bricard,
-    "line-symmetric Bricard (Sect. 4.2.5)": lambda: (__import__("mobilitylab.bricard_line", fromlist=["_"]).LineBricardRenderer(), [{"phi1": float(p), "branch": k} for k in (1, 2) for p in range(-30, 211, 10)]),  # noqa: E501
-    "homokinetic coupling and Hooke's joint (Sect. 4.2.6)": lambda: (__import__("mobilitylab.couplings", fromlist=["_"]).CouplingRenderer(), [{"phi1": float(p), "beta": b} for b in (0, 20, 40) for p in __import__("numpy").arange(0, 360, 22.5)]),  # noqa: E501
+    "line-symmetric Bricard (Sect. 4.2.5)": lambda: (__import__("mobilitylab.mechanisms.bricard_line", fromlist=["_"]).LineBricardRenderer(), [{"phi1": float(p), "branch": k} for k in (1, 2) for p in range(-30, 211, 10)]),  # noqa: E501
+    "homokinetic coupling and Hooke's joint (Sect. 4.2.6)": lambda: (__import__("mobilitylab.mechanisms.couplings", fromlist=["_"]).CouplingRenderer(), [{"phi1": float(p), "beta": b} for b in (0, 20, 40) for p in __import__("numpy").arange(0, 360, 22.5)]),  # noqa: E501
 }
 """Named explorers to time: ``name -> make()`` returning ``(render, list of keyword dicts)``."""
 

@@ -11,10 +11,10 @@ import json
 import sys
 from typing import Sequence
 
-from .analysis import ANALYSES, analyze, report
-from .errors import MechanismError
-from .instantaneous import DEFAULT_RTOL
-from .io import load
+from mobilitylab.analysis.report import ANALYSES, analyze, report
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.io import load
+from mobilitylab.core.linalg import DEFAULT_RTOL
 
 
 class _Parser(argparse.ArgumentParser):

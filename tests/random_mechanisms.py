@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mobilitylab.model import Joint, Mechanism
+from mobilitylab.core.model import Joint, Mechanism
 
 
 def random_connected_pairs(rng: np.random.Generator, n: int, extra: int) -> list[tuple[int, int]]:

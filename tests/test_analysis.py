@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import json
 
-from mobilitylab.analysis import analyze, report
-from mobilitylab.catalogue import build
-from mobilitylab.model import Joint, Mechanism
+from mobilitylab.analysis.report import analyze, report
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build
 
 
 def test_result_is_json_ready():

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from book_toc import toc_files
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""Tests of mobilitylab.bricard: the trihedral plane-symmetric Bricard mechanism (Sect. 4.2.4)."""
+"""Tests of mobilitylab.mechanisms.bricard_trihedral: the trihedral plane-symmetric Bricard mechanism (Sect. 4.2.4)."""
 
 from __future__ import annotations
 
@@ -7,11 +7,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mobilitylab import bricard as b
-from mobilitylab.analysis import analyze
-from mobilitylab.catalogue import build, entries
-from mobilitylab.chain3d import consistency_error
-from mobilitylab.errors import MechanismError
+from mobilitylab.analysis.report import analyze
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.mechanisms import bricard_trihedral as b
+from mobilitylab.viz import bricard_trihedral as vb
+from mobilitylab.mechanisms.catalogue import build, entries
+from mobilitylab.mechanisms.chains import consistency_error
 
 phi1_in_range = st.floats(np.radians(-209.9), np.radians(29.9))
 branches = st.sampled_from([1, 2])
@@ -105,8 +106,8 @@ def test_collisions_threshold_near_30_degrees():
 
 
 def test_meshes_and_export(tmp_path):
-    ms = b.meshes(np.radians(-40.0), 2)
+    ms = vb.meshes(np.radians(-40.0), 2)
     assert len(ms) == 6
     for suffix in (".stl", ".glb"):
-        p = b.export_model(tmp_path / f"bricard{suffix}", np.radians(-40.0))
+        p = vb.export_model(tmp_path / f"bricard{suffix}", np.radians(-40.0))
         assert p.stat().st_size > 1000

@@ -1,12 +1,13 @@
-"""Tests of mobilitylab.bricard_line (line-symmetric Bricard mechanism, Sect. 4.2.5)."""
+"""Tests of mobilitylab.mechanisms.bricard_line (line-symmetric Bricard mechanism, Sect. 4.2.5)."""
 
 import numpy as np
 import pytest
 
-from mobilitylab import bricard_line as bl
-from mobilitylab.analysis import analyze
-from mobilitylab.catalogue import build, entries
-from mobilitylab.errors import MechanismError
+from mobilitylab.analysis.report import analyze
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.mechanisms import bricard_line as bl
+from mobilitylab.viz import bricard_line as vbl
+from mobilitylab.mechanisms.catalogue import build, entries
 
 RNG = np.random.default_rng(425)
 PHI1 = RNG.uniform(bl.PHI1_MIN + 1e-6, bl.PHI1_MAX - 1e-6, 25)
@@ -77,7 +78,7 @@ def test_book_matrices_and_second_configuration():
 
 
 def test_chain_configuration_angles_are_right_handed_about_axes():
-    from mobilitylab.chain3d import consistency_error
+    from mobilitylab.mechanisms.chains import consistency_error
     for p1 in PHI1[:5]:
         assert consistency_error(bl.solve(p1, 1)) < 1e-12
 
@@ -128,20 +129,20 @@ def test_continuation_reaches_the_second_configuration():
 
 def test_meshes_and_export(tmp_path):
     cfg = bl.solve(0.4, 1)
-    meshes = bl.body_meshes(cfg)
+    meshes = vbl.body_meshes(cfg)
     assert len(meshes) == 6 and all(m.is_watertight for m in meshes)
     plates = bl.body_plates(cfg)
     for b in range(6):    # the plate legs lie on the two joint axes of the body
         for v, k in ((plates[b, 1], (b - 1) % 6), (plates[b, 2], b)):
             assert np.linalg.norm(np.cross(v - cfg.points[k], cfg.axes[k])) < 1e-12
     for suffix in (".stl", ".glb"):
-        assert bl.export_meshes(tmp_path / f"m{suffix}", cfg).stat().st_size > 1000
+        assert vbl.export_meshes(tmp_path / f"m{suffix}", cfg).stat().st_size > 1000
     with pytest.raises(MechanismError):
-        bl.export_meshes(tmp_path / "m.xyz", cfg)
+        vbl.export_meshes(tmp_path / "m.xyz", cfg)
 
 
 def test_renderer_frames():
-    r = bl.LineBricardRenderer()
+    r = vbl.LineBricardRenderer()
     r(10.0, 1)
     assert "φ2 =" in r.text.get_text() and r.warning.get_text() == ""
     r(-40.0, 2)

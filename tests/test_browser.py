@@ -34,8 +34,6 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-import yaml
-
 from book_toc import toc_files
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -295,7 +293,7 @@ def _operate_animation(page: Page, c: dict) -> list[str]:
         root,
     )
     if no_icon:
-        problems.append(f"animation {root}: {no_icon} buttons without an icon (use mobilitylab.explorer.animation_html)")
+        problems.append(f"animation {root}: {no_icon} buttons without an icon (use mobilitylab.notebook.animation.animation_html)")
 
     def to_middle():
         slider.evaluate("s => { s.value = Math.floor(s.max / 2); s.dispatchEvent(new Event('input')); }")

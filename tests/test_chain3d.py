@@ -1,4 +1,4 @@
-"""Tests of mobilitylab.chain3d: configurations, mechanisms, plates, meshes, collisions."""
+"""Tests of mobilitylab.mechanisms.chains: configurations, mechanisms, plates, meshes, collisions."""
 
 from __future__ import annotations
 
@@ -7,12 +7,22 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mobilitylab.analysis import analyze
-from mobilitylab.chain3d import (ChainConfiguration, ChainRenderer, body_plates, chain_meshes,
-                                 common_perpendicular, consistency_error, export_meshes,
-                                 plate_collisions, rotation_about, rotations_from_book,
-                                 to_mechanism, triangle_distance, triangle_intersection)
-from mobilitylab.errors import MechanismError
+from mobilitylab.analysis.report import analyze
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.mechanisms.chains import (
+    ChainConfiguration,
+    body_plates,
+    common_perpendicular,
+    consistency_error,
+    plate_collisions,
+    rotation_about,
+    rotations_from_book,
+    to_mechanism,
+    triangle_distance,
+    triangle_intersection,
+)
+from mobilitylab.viz.chains import ChainRenderer
+from mobilitylab.viz.meshes import chain_meshes, export_meshes
 
 
 def random_chain(seed: int, n: int = 5) -> ChainConfiguration:

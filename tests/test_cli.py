@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from mobilitylab.catalogue import build, entries
 from mobilitylab.cli import main
-from mobilitylab.io import dumps
+from mobilitylab.core.io import dumps
+from mobilitylab.mechanisms.catalogue import build, entries
 
 ROOT = Path(__file__).resolve().parents[1]
 KEYS = ["bodies", "joints", "sum_f", "loops", "topology", "grubler", "generic", "rigid_subsystems",

@@ -1,17 +1,25 @@
-"""Tests of mobilitylab.couplings: the plane-symmetric homokinetic coupling and Hooke's joint."""
+"""Tests of mobilitylab.mechanisms.couplings: the plane-symmetric homokinetic coupling and Hooke's joint."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from mobilitylab.analysis import analyze
-from mobilitylab.catalogue import entries
-from mobilitylab.couplings import (HomokineticCoupling, CouplingRenderer, hooke_mechanism, hooke_output_angle,
-                                   hooke_ratio, hooke_symbolic, sigma_normal)
-from mobilitylab.errors import MechanismError
-from mobilitylab.instantaneous import instantaneous_mobility
+from mobilitylab.analysis.instantaneous import instantaneous_mobility
+from mobilitylab.analysis.report import analyze
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.mechanisms.catalogue import entries
+from mobilitylab.mechanisms.couplings import (
+    HomokineticCoupling,
+    hooke_mechanism,
+    hooke_output_angle,
+    hooke_ratio,
+    hooke_symbolic,
+    sigma_normal,
+)
+from mobilitylab.viz.couplings import CouplingRenderer
 
 CP = HomokineticCoupling()
 PHI = np.linspace(0.0, 2 * np.pi, 97)

@@ -1,4 +1,4 @@
-"""Tests of mobilitylab.drawing: what is drawn, where, and the errors."""
+"""Tests of mobilitylab.viz.planar: what is drawn, where, and the errors."""
 
 from __future__ import annotations
 
@@ -10,11 +10,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from mobilitylab.catalogue import build
-from mobilitylab.drawing import artists, draw_planar_mechanism, joint_positions
-from mobilitylab.errors import MechanismError
-from mobilitylab.generic import generic_mobility
-from mobilitylab.model import Joint, Mechanism
+from mobilitylab.analysis.generic import generic_mobility
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build
+from mobilitylab.viz.planar import artists, draw_planar_mechanism, joint_positions
 
 PLANAR = ["planar four-bar", "two systems sharing the fixed body", "Stephenson six-bar",
           "parallelogram with a redundant link"]

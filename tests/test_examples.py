@@ -104,8 +104,8 @@ def test_every_planar_example_can_be_drawn():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from mobilitylab.drawing import artists, draw_planar_mechanism
-    from mobilitylab.io import load
+    from mobilitylab.core.io import load
+    from mobilitylab.viz.planar import artists, draw_planar_mechanism
 
     for name, exp in EXPECTED.items():
         if exp["motion"] != "planar":

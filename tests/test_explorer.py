@@ -1,4 +1,4 @@
-"""Tests of mobilitylab.explorer (the slider explorer that works on the static site)."""
+"""Tests of mobilitylab.notebook.explorer (the slider explorer that works on the static site)."""
 
 from __future__ import annotations
 
@@ -13,15 +13,10 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from ipywidgets.widgets.widget_link import Link  # noqa: E402
 
-from mobilitylab import explorer  # noqa: E402
-from mobilitylab.explorer import (  # noqa: E402
-    animation_html,
-    controls,
-    frame_explorer,
-    frames,
-    render_timed,
-    running_under_test,
-)
+from mobilitylab.notebook import explorer  # noqa: E402
+from mobilitylab.notebook.animation import animation_html  # noqa: E402
+from mobilitylab.notebook.explorer import controls, frame_explorer, frames, render_timed  # noqa: E402
+from mobilitylab.notebook.guard import running_under_test  # noqa: E402
 
 
 def _render(calls):

@@ -1,4 +1,4 @@
-"""Tests of mobilitylab.finite: loop closure model, second-order test, finite mobility and motions."""
+"""Tests of mobilitylab.analysis.finite: loop closure model, second-order test, finite mobility and motions."""
 
 import json
 import subprocess
@@ -8,14 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import mobilitylab.finite as finite_mod
-from mobilitylab.analysis import analyze
-from mobilitylab.catalogue import build, entries
-from mobilitylab.errors import MechanismError
-from mobilitylab.finite import LoopModel, finite_mobility, finite_motion
-from mobilitylab.instantaneous import instantaneous_mobility, loop_system
-from mobilitylab.kinematics import group
-from mobilitylab.model import Joint, Mechanism
+from mobilitylab.analysis.finite import LoopModel, finite_mobility, finite_motion
+from mobilitylab.analysis.instantaneous import instantaneous_mobility, loop_system
+from mobilitylab.analysis.report import analyze
+from mobilitylab.analysis import finite as finite_mod
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.kinematics import group
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build, entries
 
 ROOT = Path(__file__).resolve().parents[1]
 SHAKY = "shaky (infinitesimally mobile only)"
@@ -413,7 +413,7 @@ def test_slides_are_measured_in_length_scales():
 
 # --------------------------------------------------------------------------- bifurcations: the tangent cone
 def flat_tiling(N, Q=None):
-    import mobilitylab.tilings as T
+    from mobilitylab.mechanisms import tilings as T
     return T.patch_mechanism(T.flat_patch(T.DEFAULT_QUAD if Q is None else Q, N, N))
 
 
@@ -443,7 +443,7 @@ def test_flat_tiling_3x3_is_found_along_the_tangent_cone():
 
 @pytest.mark.parametrize("seed", range(4))
 def test_flat_and_folded_at_zero_agree(seed):
-    import mobilitylab.tilings as T
+    from mobilitylab.mechanisms import tilings as T
     flat = finite_mobility(flat_tiling(3), seed=seed)
     fold0 = finite_mobility(T.patch_mechanism(T.folded_patch(T.DEFAULT_QUAD, 3, 3, 0.0).vertices), seed=seed)
     assert (flat.instantaneous, flat.mobility, flat.verdict) == (fold0.instantaneous, fold0.mobility,
@@ -451,7 +451,7 @@ def test_flat_and_folded_at_zero_agree(seed):
 
 
 def test_folded_tiling_stays_mobile():
-    import mobilitylab.tilings as T
+    from mobilitylab.mechanisms import tilings as T
     for N in (3, 4):
         r = finite_mobility(T.patch_mechanism(T.folded_patch(T.DEFAULT_QUAD, N, N, 0.6).vertices))
         assert (r.instantaneous, r.mobility, r.verdict) == (1, 1, "mobile")

@@ -1,17 +1,22 @@
-"""Tests of mobilitylab.fourbars: four-bar output angle (4.9)-(4.10) and the chain of four four-bars."""
+"""Tests of mobilitylab.mechanisms.fourbars: four-bar output angle (4.9)-(4.10) and the chain of four four-bars."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import minimize
 
-from mobilitylab.analysis import analyze
-from mobilitylab.catalogue import entries
-from mobilitylab.errors import MechanismError
-from mobilitylab.fourbars import FourFourBars, output_angle, output_angle_symbolic
-from mobilitylab.grubler import grubler
+from mobilitylab.analysis.grubler import grubler
+from mobilitylab.analysis.report import analyze
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.mechanisms.catalogue import entries
+from mobilitylab.mechanisms.fourbars import (
+    FourFourBars,
+    output_angle,
+    output_angle_symbolic,
+)
 
 GENERIC = FourFourBars.generic()
 PARA = FourFourBars.parallelograms()

@@ -6,13 +6,18 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
-
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from random_mechanisms import random_body_bar
-from mobilitylab.catalogue import build, entries
-from mobilitylab.generic import PebbleGame, contract_rigid_subsystems, generic_mobility
-from mobilitylab.instantaneous import instantaneous_mobility
-from mobilitylab.model import Joint, Mechanism
+
+from mobilitylab.analysis.generic import (
+    PebbleGame,
+    contract_rigid_subsystems,
+    generic_mobility,
+)
+from mobilitylab.analysis.instantaneous import instantaneous_mobility
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build, entries
 
 
 def brute_force_rank(n: int, edges: list[tuple[int, int]], k: int) -> int:

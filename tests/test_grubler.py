@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
-from mobilitylab.catalogue import entries
-from mobilitylab.errors import MechanismError
-from mobilitylab.grubler import (grubler, grubler_of, mobility_one_joint_count, simple_loop_freedom,
-                                 tree_freedom)
+from mobilitylab.analysis.grubler import (
+    grubler,
+    grubler_of,
+    mobility_one_joint_count,
+    simple_loop_freedom,
+    tree_freedom,
+)
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.mechanisms.catalogue import entries
 
 
 @given(st.lists(st.integers(1, 5), min_size=1, max_size=12))

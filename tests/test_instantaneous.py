@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
-
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from random_mechanisms import random_body_bar
-from mobilitylab.catalogue import build, entries
-from mobilitylab.instantaneous import DEFAULT_RTOL, instantaneous_mobility, loop_system, numerical_rank
-from mobilitylab.model import Joint, Mechanism
+
+from mobilitylab.analysis.instantaneous import instantaneous_mobility, loop_system
+from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build, entries
 
 
 @pytest.mark.parametrize("name", [n for n, e in entries().items()

@@ -6,10 +6,10 @@ import json
 
 import pytest
 
-from mobilitylab.catalogue import entries
-from mobilitylab.errors import MechanismError, MechanismFileError
-from mobilitylab.instantaneous import instantaneous_mobility
-from mobilitylab.io import dumps, load, loads, mechanism_from_dict
+from mobilitylab.analysis.instantaneous import instantaneous_mobility
+from mobilitylab.core.errors import MechanismError, MechanismFileError
+from mobilitylab.core.io import dumps, load, loads, mechanism_from_dict
+from mobilitylab.mechanisms.catalogue import entries
 
 
 def test_round_trip_of_every_catalogue_mechanism():

@@ -1,16 +1,32 @@
-"""Tests of mobilitylab.kinematics: exponentials, logarithms, adjoints, products of exponentials."""
+"""Tests of mobilitylab.core.kinematics: exponentials, logarithms, adjoints, products of exponentials."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mobilitylab.errors import MechanismError
-from mobilitylab.kinematics import (GROUPS, adjoint, adjoint_planar, bracket, bracket_planar, exp_twist,
-                                    exp_twist_planar, exp_twist_spherical, group, inverse_pose, log_pose,
-                                    log_pose_planar, pose_from_twists, product_of_exponentials, rotation,
-                                    rotation_vector, skew, transform_point)
-from mobilitylab.model import planar_revolute_twist, revolute_twist
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.kinematics import (
+    GROUPS,
+    adjoint,
+    adjoint_planar,
+    bracket,
+    bracket_planar,
+    exp_twist,
+    exp_twist_planar,
+    exp_twist_spherical,
+    group,
+    inverse_pose,
+    log_pose,
+    log_pose_planar,
+    pose_from_twists,
+    product_of_exponentials,
+    rotation,
+    rotation_vector,
+    skew,
+    transform_point,
+)
+from mobilitylab.core.model import planar_revolute_twist, revolute_twist
 
 finite = st.floats(-3, 3, allow_nan=False, allow_infinity=False)
 vec3 = st.tuples(finite, finite, finite).map(np.array)

@@ -5,8 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mobilitylab.errors import MechanismError
-from mobilitylab.model import Joint, Mechanism, revolute_twist, twists_reciprocal_to, constraint_wrench
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.model import (
+    Joint,
+    Mechanism,
+    constraint_wrench,
+    revolute_twist,
+    twists_reciprocal_to,
+)
 
 
 def R(a, b, point=None, axis=None, **kw):

@@ -1,18 +1,28 @@
-"""Tests of mobilitylab.platform: the platform on rods of Fig. 4.2 and its special arrangements."""
+"""Tests of mobilitylab.mechanisms.platform: the platform on rods of Fig. 4.2 and its special arrangements."""
 
 import numpy as np
 import pytest
 
-from mobilitylab.analysis import analyze
-from mobilitylab.catalogue import build, entries
-from mobilitylab.errors import MechanismError
-from mobilitylab.grubler import grubler_of
-from mobilitylab.instantaneous import instantaneous_mobility
-from mobilitylab.platform import (ARRANGEMENTS, COMMON_POINT, TWO_LINES, draw_platform, draw_wheel_suspension,
-                                  platform_complex, platform_geometry, platform_on_lines, platform_on_rods,
-                                  platform_step, rod_lines, wheel_suspension_geometry)
-from mobilitylab.poles import body_twists
-from mobilitylab.screws import plucker_from_point_direction, reciprocal_product
+from mobilitylab.analysis.grubler import grubler_of
+from mobilitylab.analysis.instantaneous import instantaneous_mobility
+from mobilitylab.analysis.poles import body_twists
+from mobilitylab.analysis.report import analyze
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.screws import plucker_from_point_direction, reciprocal_product
+from mobilitylab.mechanisms.catalogue import build, entries
+from mobilitylab.mechanisms.platform import (
+    ARRANGEMENTS,
+    COMMON_POINT,
+    TWO_LINES,
+    platform_complex,
+    platform_geometry,
+    platform_on_lines,
+    platform_on_rods,
+    platform_step,
+    rod_lines,
+    wheel_suspension_geometry,
+)
+from mobilitylab.viz.platform import draw_platform, draw_wheel_suspension
 
 PLATFORMS = ["five-rod platform", "five-rod platform, rods through one point",
              "five-rod platform, rods meeting two lines", "six-rod platform in a linear complex"]

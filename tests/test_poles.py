@@ -1,14 +1,21 @@
-"""Tests of mobilitylab.poles: instant centres by the three-centre theorem, against actual velocities."""
+"""Tests of mobilitylab.analysis.poles: instant centres by the three-centre theorem, against actual velocities."""
 
 import numpy as np
 import pytest
 
-from mobilitylab.catalogue import build
-from mobilitylab.errors import MechanismError
-from mobilitylab.model import Joint, Mechanism
-from mobilitylab.poles import (body_twists, draw_poles, instant_centres, joint_poles, pole_label, pole_of_twist,
-                               velocity_poles)
-from mobilitylab.truss import shaky_truss
+from mobilitylab.analysis.poles import (
+    body_twists,
+    instant_centres,
+    joint_poles,
+    pole_label,
+    pole_of_twist,
+    velocity_poles,
+)
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build
+from mobilitylab.mechanisms.truss import shaky_truss
+from mobilitylab.viz.poles import draw_poles
 
 
 def same_point(h1, h2, tol=1e-9):
@@ -94,7 +101,7 @@ def test_pole_of_twist():
 
 def test_body_twists_close_the_loops():
     m = build("planar four-bar")
-    from mobilitylab.instantaneous import instantaneous_mobility
+    from mobilitylab.analysis.instantaneous import instantaneous_mobility
     q = instantaneous_mobility(m).motions[:, 0]
     T = body_twists(m, q)
     assert np.allclose(T["frame"], 0)

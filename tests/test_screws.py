@@ -1,4 +1,4 @@
-"""Tests of mobilitylab.screws: Plücker lines, reciprocity, screw axes, the linear complex (4.6)–(4.7)."""
+"""Tests of mobilitylab.core.screws: Plücker lines, reciprocity, screw axes, the linear complex (4.6)–(4.7)."""
 
 import numpy as np
 import pytest
@@ -6,13 +6,27 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from mobilitylab.catalogue import build
-from mobilitylab.errors import MechanismError
-from mobilitylab.model import constraint_wrench, revolute_twist, twists_reciprocal_to
-from mobilitylab.screws import (ScrewAxis, adjoint, complex_axis, draw_screw, helix_points, linear_complex,
-                                plucker_from_point_direction, point_direction_from_plucker,
-                                reciprocal_product, screw_axis_from_twist, twist_from_line,
-                                wrench_from_line)
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.model import (
+    constraint_wrench,
+    revolute_twist,
+    twists_reciprocal_to,
+)
+from mobilitylab.core.screws import (
+    ScrewAxis,
+    adjoint,
+    complex_axis,
+    helix_points,
+    linear_complex,
+    plucker_from_point_direction,
+    point_direction_from_plucker,
+    reciprocal_product,
+    screw_axis_from_twist,
+    twist_from_line,
+    wrench_from_line,
+)
+from mobilitylab.mechanisms.catalogue import build
+from mobilitylab.viz.screws import draw_screw
 
 finite = st.floats(-10, 10, allow_nan=False, allow_infinity=False)
 vec3 = st.tuples(finite, finite, finite)

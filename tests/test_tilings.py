@@ -1,17 +1,19 @@
-"""Tests for mobilitylab.tilings: the tiling, the cluster four-bar, Stachel's folding, rank analysis."""
+"""Tests for mobilitylab.mechanisms.tilings: the tiling, the cluster four-bar, Stachel's folding, rank analysis."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from mobilitylab import tilings as T
-from mobilitylab.catalogue import build, entries
-from mobilitylab.errors import MechanismError
-from mobilitylab.generic import generic_mobility
-from mobilitylab.grubler import grubler_of
-from mobilitylab.instantaneous import instantaneous_mobility
+from mobilitylab.analysis.generic import generic_mobility
+from mobilitylab.analysis.grubler import grubler_of
+from mobilitylab.analysis.instantaneous import instantaneous_mobility
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.mechanisms import tilings as T
+from mobilitylab.viz import tilings as VT
+from mobilitylab.mechanisms.catalogue import build, entries
 
 Q = T.DEFAULT_QUAD
 
@@ -203,7 +205,7 @@ def test_rank_analysis_of_patches():
 
 
 def test_finite_mobility_of_folded_and_perturbed_patches():
-    from mobilitylab import finite
+    from mobilitylab.analysis import finite
     r = finite.finite_mobility(T.patch_mechanism(T.folded_patch(Q, 3, 3, 0.6).vertices))
     assert r.mobility == 1
     r = finite.finite_mobility(T.patch_mechanism(
@@ -225,12 +227,12 @@ def test_catalogue_entries():
 
 def test_mesh_export(tmp_path):
     V = T.folded_patch(Q, 3, 2, 0.5).vertices
-    mesh = T.patch_mesh(V)
+    mesh = VT.patch_mesh(V)
     assert mesh.faces.shape == (12, 3)
-    plate = T.patch_mesh(V, thickness=0.02)
+    plate = VT.patch_mesh(V, thickness=0.02)
     assert plate.faces.shape == (6 * 12, 3) and plate.is_watertight
     for suffix in ("stl", "glb"):
-        path = T.export_patch(V, str(tmp_path / f"patch.{suffix}"), thickness=0.02)
+        path = VT.export_patch(V, str(tmp_path / f"patch.{suffix}"), thickness=0.02)
         assert (tmp_path / f"patch.{suffix}").stat().st_size > 0 and path.endswith(suffix)
 
 

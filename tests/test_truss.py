@@ -1,4 +1,4 @@
-"""Tests of mobilitylab.truss: the shaky truss of Sect. 4.2.2 and Maxwell's count."""
+"""Tests of mobilitylab.mechanisms.truss: the shaky truss of Sect. 4.2.2 and Maxwell's count."""
 
 import json
 import subprocess
@@ -7,16 +7,22 @@ import sys
 import numpy as np
 import pytest
 
-from mobilitylab.analysis import analyze
-from mobilitylab.catalogue import build, entries
-from mobilitylab.errors import MechanismError
-from mobilitylab.grubler import grubler_of
-from mobilitylab.instantaneous import instantaneous_mobility
-from mobilitylab.io import dumps
-from mobilitylab.model import Joint, Mechanism
-from mobilitylab.poles import instant_centres
-from mobilitylab.truss import (Framework, framework_from_mechanism, framework_mobility, maxwell_count, rod_forces,
-                               shaky_p36, shaky_truss, truss_poles)
+from mobilitylab.analysis.framework import (
+    Framework,
+    framework_from_mechanism,
+    framework_mobility,
+    maxwell_count,
+    rod_forces,
+)
+from mobilitylab.analysis.grubler import grubler_of
+from mobilitylab.analysis.instantaneous import instantaneous_mobility
+from mobilitylab.analysis.poles import instant_centres
+from mobilitylab.analysis.report import analyze
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.io import dumps
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build, entries
+from mobilitylab.mechanisms.truss import shaky_p36, shaky_truss, truss_poles
 
 TRUSSES = ["shaky truss", "shaky truss, P36 moved", "shaky truss without rod 6"]
 

@@ -1,0 +1,569 @@
+"""Instantaneous (first-order) mobility from the rank of the loop closure equations.
+
+Every joint contributes its freedom twists (:mod:`mobilitylab.core.model`).  A
+spanning tree of the joint graph, grown from the fixed body, leaves one chord
+per independent loop; around loop ``l`` the relative twists must add up to
+zero,
+
+.. math::  \\sum_{j \\in \\text{loop } l} \\pm S_j\\,\\dot q_j = 0
+           \\qquad (D \\text{ rows per loop}).
+
+With ``A`` the ``D L x sum(f)`` matrix of these equations, the instantaneous
+degree of freedom is ``F = sum(f) - rank(A)`` and the defect of (4.1)/(4.2) is
+``d = F - F_Grübler = D L - rank(A)``: the number of loop rows that depend on
+the others.  The left null space of ``A`` holds the *self-stresses*: wrenches
+that the joints can carry with no load applied.
+
+Rank decisions (:func:`numerical_rank`)
+---------------------------------------
+Translational twist components are divided by the mechanism's length scale
+(:meth:`~mobilitylab.core.model.Mechanism.length_scale`), so that rotation and
+translation rows are of comparable size and scaling the whole mechanism does
+not change any decision.  A singular value counts as zero when it is at most
+``rtol * s_max`` with ``rtol = 1e-9`` by default (:data:`DEFAULT_RTOL`).
+Geometry given to about six significant digits, such as hand-typed
+coordinates, therefore still shows its exact dependencies; pass a larger
+``rtol`` for measured, noisy geometry.
+
+Examples
+--------
+>>> from mobilitylab.mechanisms.catalogue import build
+>>> r = instantaneous_mobility(build("planar four-bar as spatial"))
+>>> r.mobility, r.defect, r.dependent_rows
+(1, 3, ['loop 1 (closed by joint #3): wx', 'loop 1 (closed by joint #3): wy', 'loop 1 (closed by joint #3): vz'])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+from mobilitylab.analysis.grubler import grubler_of
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
+from mobilitylab.core.model import Mechanism
+
+DENSE_MAX_ENTRIES = 4_000_000
+"""Above this many loop-matrix entries (``D * loops * sum_f``, nominal) ``method="auto"`` goes sparse."""
+
+SELF_STRESS_MAX_ROWS = 1500
+"""Above this many loop rows the self-stresses are not computed unless asked for."""
+
+COMPONENTS = {
+    "spatial": ["wx", "wy", "wz", "vx", "vy", "vz"],
+    "planar": ["w", "vx", "vy"],
+    "spherical": ["wx", "wy", "wz"],
+}
+
+
+
+
+def scale_vector(mechanism: Mechanism) -> np.ndarray:
+    """Factors that make twist components dimensionless: 1 for rotations, 1/L for translations."""
+    L = mechanism.length_scale()
+    if mechanism.motion == "spatial":
+        return np.array([1, 1, 1, 1 / L, 1 / L, 1 / L])
+    if mechanism.motion == "planar":
+        return np.array([1, 1 / L, 1 / L])
+    return np.ones(3)
+
+
+@dataclass
+class LoopSystem:
+    """The loop closure matrix and what its rows and columns mean.
+
+    Attributes
+    ----------
+    A
+        Scaled loop matrix, shape ``(D * loops, sum_f)``.
+    row_names
+        ``'loop 2 (closed by joint 'X' (#5)): wz'`` for every row.
+    columns
+        For every column the index into ``mechanism.pairs`` and the twist number.
+    incidence
+        ``(loops, m)`` matrix of signs ``C[l, j]``: joint ``j`` enters loop ``l``
+        with twist ``C[l, j] * S_j``.
+    scale
+        The row scaling used (see :func:`scale_vector`).
+    """
+
+    A: np.ndarray
+    row_names: list[str]
+    columns: list[tuple[int, int]]
+    incidence: np.ndarray
+    scale: np.ndarray
+    tree: list[int]
+    chords: list[int]
+    parent: dict
+
+
+def loop_system(mechanism: Mechanism) -> LoopSystem:
+    """Build the loop closure equations over a cycle basis (one loop per chord)."""
+    if not mechanism.has_geometry:
+        missing = [p.label for p in mechanism.pairs if p.twists is None]
+        raise MechanismError(f"the rank analysis needs the geometry of every joint; "
+                             f"{missing[0]} has none")
+    D = mechanism.D
+    tree, chords, parent = mechanism.spanning_tree()
+    pairs = mechanism.pairs
+    # orientation of tree joints: +1 if the joint's twist is child-relative-to-parent
+    sign = {}
+    child_of = {}
+    for body, (par, k) in parent.items():
+        if k is None:
+            continue
+        p = pairs[k]
+        sign[k] = 1.0 if p.b == body else -1.0
+        child_of[k] = body
+    C = np.zeros((len(chords), len(pairs)))
+
+    def path(body: str) -> list[int]:
+        ks = []
+        while True:
+            par, k = parent[body]
+            if k is None:
+                return ks
+            ks.append(k)
+            body = par
+
+    for l, c in enumerate(chords):
+        pc = pairs[c]
+        for k in path(pc.b):
+            C[l, k] += sign[k]
+        for k in path(pc.a):
+            C[l, k] -= sign[k]
+        C[l, c] = -1.0
+    columns: list[tuple[int, int]] = []
+    col_start = []
+    for k, p in enumerate(pairs):
+        col_start.append(len(columns))
+        columns.extend((k, t) for t in range(p.twists.shape[0]))
+    scale = scale_vector(mechanism)
+    A = np.zeros((D * len(chords), len(columns)))
+    for l in range(len(chords)):
+        for k in np.nonzero(C[l])[0]:
+            S = pairs[k].twists * scale       # (f, D)
+            c0 = col_start[k]
+            A[D * l:D * (l + 1), c0:c0 + S.shape[0]] += C[l, k] * S.T
+    comp = COMPONENTS[mechanism.motion]
+    names = [f"loop {l + 1} (closed by {pairs[c].key}): {comp[r]}"
+             for l, c in enumerate(chords) for r in range(D)]
+    return LoopSystem(A=A, row_names=names, columns=columns, incidence=C, scale=scale,
+                      tree=tree, chords=chords, parent=parent)
+
+
+@dataclass
+class InstantaneousResult:
+    """Result of :func:`instantaneous_mobility`.
+
+    Attributes
+    ----------
+    mobility
+        Instantaneous degree of freedom ``sum_f - rank`` (idle freedoms included).
+    defect
+        ``d = mobility - grubler``: dependent constraints at this geometry.
+    grubler
+        Grübler's count (4.1)/(4.2) with ``d = 0``.
+    rank, rows, sum_f
+        Rank of the loop matrix, its number of rows ``D * loops`` and columns
+        (the joint freedoms at this geometry; for ``lines`` joints this may
+        exceed the nominal freedom).
+    dependent_rows
+        Names of ``rows - rank`` loop rows that depend on the others (one valid
+        choice, by column-pivoted QR).
+    self_stresses
+        One entry per independent self-stress: for every joint (by
+        :attr:`~mobilitylab.core.model.PairJoint.key`: its label, plus the two
+        bodies for a pin shared by more than two) the wrench ``(force, moment
+        about the origin)`` it carries (planar: ``(fx, fy, moment)``), scaled so
+        the largest component is 1.  Empty when there is none; ``None`` when
+        not computed (very large systems).
+    idle, idle_bodies
+        Freedoms in which one body held by two or more joints, or a chain of
+        two-joint bodies, moves as one rigid piece while every other body
+        stands still (a rod spinning between two balls); in total, and per
+        group of bodies (keys like ``'rod1'`` or ``'cylinder1 + piston1'``).
+    rtol
+        Tolerance used for the rank decisions.
+    method
+        ``"dense"`` or ``"sparse"`` (see :func:`instantaneous_mobility`); the
+        sparse path leaves ``dependent_rows``, ``self_stresses`` and ``system``
+        at ``None`` and ``singular_values`` empty.
+    """
+
+    mobility: int
+    defect: int
+    grubler: int
+    rank: int
+    rows: int
+    sum_f: int
+    dependent_rows: list[str] | None
+    self_stresses: list[dict[str, np.ndarray]] | None
+    idle: int
+    idle_bodies: dict[str, int]
+    rtol: float
+    singular_values: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    system: LoopSystem | None = field(repr=False, default=None)
+    method: str = "dense"
+    _sparse_motions: Any = field(repr=False, default=None)
+
+    @cached_property
+    def motions(self) -> np.ndarray:
+        """Basis (columns) of the joint rates allowed at first order (computed on first use)."""
+        if self.system is None:                      # sparse path: back substitution
+            return self._sparse_motions()
+        A = self.system.A
+        if A.shape[0] == 0:
+            return np.eye(A.shape[1])
+        _, _, vt = np.linalg.svd(A, full_matrices=True)
+        return vt[self.rank:].T.copy()
+
+
+def _intersection_basis(spans: list[np.ndarray], D: int, rtol: float) -> np.ndarray:
+    """Orthonormal basis (rows) of the intersection of the row spaces of ``spans``."""
+    blocks = []
+    for S in spans:
+        Q, _ = np.linalg.qr(S.T)
+        blocks.append(np.eye(D) - Q @ Q.T)       # projector onto the complement of the span
+    M = np.vstack(blocks)
+    _, s, vt = np.linalg.svd(M)
+    rank = int(np.sum(s > rtol * max(s[0], 1.0))) if s.size else 0
+    return vt[rank:]
+
+
+def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]],
+          rtol: float) -> tuple[int, dict[str, int]]:
+    """Idle freedoms: a body, or a chain of two-joint bodies, moving alone as one rigid piece.
+
+    Candidates are every body held by two or more joints and every run of
+    consecutive bodies that have exactly two joints each (the cylinder and piston
+    of a telescopic leg).  A candidate group can move on its own, rigidly,
+    with everything else standing still, with the twists common to the joints
+    that tie it to the rest.  The idle count is the rank of all these motions in
+    joint-rate space, so a motion found twice is counted once.
+    """
+    D = mechanism.D
+    pairs = mechanism.pairs
+    incident: dict[str, list[int]] = {b: [] for b in mechanism.bodies}
+    for k, p in enumerate(pairs):
+        incident[p.a].append(k)
+        incident[p.b].append(k)
+    ground = mechanism.ground
+    groups: list[tuple[str, ...]] = [(b,) for b, ks in incident.items() if b != ground and len(ks) >= 2]
+    # runs of two-joint bodies: paths in the graph restricted to them
+    two = {b for b, ks in incident.items() if b != ground and len(ks) == 2}
+    nbrs = {b: [pairs[k].b if pairs[k].a == b else pairs[k].a for k in incident[b]] for b in two}
+    nbrs = {b: [c for c in cs if c in two] for b, cs in nbrs.items()}
+    seen: set[str] = set()
+    for start in sorted(two, key=mechanism.index):
+        if start in seen or len(nbrs[start]) == 2:
+            continue
+        run, prev, cur = [], None, start
+        while cur is not None and cur not in seen:
+            seen.add(cur)
+            run.append(cur)
+            nxt = [c for c in nbrs[cur] if c != prev and c not in seen]
+            prev, cur = cur, (nxt[0] if nxt else None)
+        for i in range(len(run)):
+            for j in range(i + 2, min(len(run), i + 8) + 1):
+                groups.append(tuple(run[i:j]))
+    col_of: dict[int, list[int]] = {}
+    for c, (k, _) in enumerate(columns):
+        col_of.setdefault(k, []).append(c)
+    vectors = []
+    per_group: dict[str, int] = {}
+    for group in groups:
+        members = set(group)
+        ends = [k for b in group for k in incident[b]
+                if not (pairs[k].a in members and pairs[k].b in members)]
+        if not ends:
+            continue
+        basis = _intersection_basis([pairs[k].twists * scale for k in ends], D, rtol)
+        if basis.shape[0] == 0:
+            continue
+        for t in basis:
+            q = np.zeros(len(columns))
+            for k in ends:
+                S = (pairs[k].twists * scale).T                 # (D, f)
+                rel = t if pairs[k].b in members else -t        # twist of b relative to a
+                q[col_of[k]] = np.linalg.lstsq(S, rel, rcond=None)[0]
+            vectors.append(q)
+        per_group[" + ".join(group)] = basis.shape[0]
+    if not vectors:
+        return 0, {}
+    total = numerical_rank(np.array(vectors), rtol)
+    return total, per_group
+
+
+def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
+                           self_stress: bool | None = None, method: str = "auto") -> InstantaneousResult:
+    """Rank-based mobility at the given geometry.
+
+    Parameters
+    ----------
+    mechanism
+        A mechanism with the geometry of every joint.
+    rtol
+        Relative singular-value tolerance (see the module notes).
+    self_stress
+        Compute the self-stresses (left null space).  Default: only when the
+        loop matrix has at most :data:`SELF_STRESS_MAX_ROWS` rows.
+    method
+        ``"dense"``: SVD of the whole loop matrix (gives singular values,
+        dependent rows and self-stresses).  ``"sparse"``: banded elimination of
+        the body-twist constraints (:func:`sparse_rank`); it gives the same
+        ``mobility``, ``rank``, ``defect``, ``idle`` and ``motions`` (as a
+        subspace), but ``dependent_rows`` and ``self_stresses`` are ``None``,
+        ``singular_values`` is empty and ``system`` is ``None``.  ``"auto"``
+        (default): dense unless the loop matrix would exceed
+        :data:`DENSE_MAX_ENTRIES` entries, or self-stresses are asked for.
+
+    Returns
+    -------
+    InstantaneousResult
+    """
+    if method not in ("auto", "dense", "sparse"):
+        raise MechanismError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
+    if method == "auto":
+        size = mechanism.D * mechanism.loops * mechanism.sum_f
+        method = "sparse" if (size > DENSE_MAX_ENTRIES and not self_stress) else "dense"
+    if method == "sparse":
+        return _instantaneous_sparse(mechanism, rtol)
+    system = loop_system(mechanism)
+    A = system.A
+    rows, cols = A.shape
+    grub = grubler_of(mechanism)
+    if self_stress is None:
+        self_stress = rows <= SELF_STRESS_MAX_ROWS
+    U = np.zeros((rows, rows))
+    if rows == 0:
+        s = np.zeros(0)
+    elif self_stress:
+        U, s, _ = np.linalg.svd(A, full_matrices=True)
+    else:
+        s = np.linalg.svd(A, compute_uv=False)
+    rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
+    mobility = cols - rank
+    dependent: list[str] = []
+    if rows > rank:
+        _, piv = scipy.linalg.qr(A.T, mode="r", pivoting=True)
+        dependent = [system.row_names[i] for i in sorted(piv[rank:])]
+    stresses: list[dict[str, np.ndarray]] | None = None
+    if self_stress:
+        stresses = []
+        D = mechanism.D
+        for y in (U[:, rank:].T if rows else []):
+            yl = y.reshape(len(system.chords), D) * system.scale    # physical pairing with twists
+            wrench_rows = system.incidence.T @ yl                     # (m, D) per joint
+            entry = {}
+            for k, p in enumerate(mechanism.pairs):
+                w = wrench_rows[k]
+                if mechanism.motion == "spatial":
+                    wrench = np.concatenate([w[3:], w[:3]])           # (force, moment)
+                elif mechanism.motion == "planar":
+                    wrench = np.array([w[1], w[2], w[0]])             # (fx, fy, moment)
+                else:
+                    wrench = w.copy()                                 # moment about the centre
+                entry[p.key] = wrench
+            big = max((np.max(np.abs(v)) for v in entry.values()), default=0.0)
+            if big > 0:
+                entry = {k: v / big for k, v in entry.items()}
+            stresses.append(entry)
+    idle, idle_bodies = _idle(mechanism, system.scale, system.columns, rtol)
+    return InstantaneousResult(mobility=mobility, defect=mobility - grub, grubler=grub, rank=rank,
+                               rows=rows, sum_f=cols, dependent_rows=dependent,
+                               self_stresses=stresses, idle=idle,
+                               idle_bodies=idle_bodies, rtol=rtol,
+                               singular_values=s, system=system)
+
+
+# --------------------------------------------------------------------------- sparse path
+def _complement(S: np.ndarray, D: int) -> np.ndarray:
+    """Orthonormal rows spanning the complement of the row space of ``S`` (the joint's constraints)."""
+    if S.shape[0] == 0:
+        return np.eye(D)
+    _, sv, vt = np.linalg.svd(S)
+    r = int(np.sum(sv > 1e-12 * max(sv[0], 1.0)))
+    return vt[r:]
+
+
+@dataclass
+class SparseRank:
+    """Result of :func:`sparse_rank`: rank of the body-twist constraints and a null-space factory."""
+
+    rank: int
+    unknowns: int
+    rows: int
+    order: list[str]
+    steps: list[tuple]
+    tol: float
+
+
+def sparse_rank(mechanism: Mechanism, rtol: float = DEFAULT_RTOL) -> SparseRank:
+    """Rank of the body-twist constraints ``W_j (t_b - t_a) = 0`` by banded orthogonal elimination.
+
+    Every non-fixed body has an unknown twist ``t`` (``D`` numbers, scaled as in
+    :func:`scale_vector`), and every joint contributes its ``D - f`` constraint
+    rows ``W_j``, an orthonormal basis of the complement of its (scaled) twist
+    span.  A joint-rate solution of the loop equations and a body-twist
+    solution of these constraints determine each other (the twist basis of a
+    joint is independent), so ``mobility = D (n - 1) - rank``.
+
+    The bodies are eliminated in breadth-first order.  At each step the rows
+    that touch the body are reduced with a Householder QR of their ``D``
+    columns; an SVD of the small triangle decides its rank with the absolute
+    tolerance ``rtol * s_max`` (``s_max`` estimated by power iteration), and the
+    rows left without that body go on to the next step, compressed to at most
+    as many rows as they have columns.  Only the band of bodies that the rows
+    reach is stored, so the work grows with ``n`` times the square of the band
+    width instead of with the cube of the number of joints.
+    """
+    import scipy.linalg.lapack as lapack
+    import scipy.sparse as sps
+    import scipy.sparse.linalg as spla
+
+    D = mechanism.D
+    scale = scale_vector(mechanism)
+    _, _, parent = mechanism.spanning_tree()
+    order = [b for b in parent if b != mechanism.ground]          # BFS order
+    pos = {b: k for k, b in enumerate(order)}
+    nb = len(order)
+    by_lead: dict[int, list[tuple[np.ndarray, int | None, int | None]]] = {}
+    ri, ci, vals = [], [], []
+    nrows = 0
+    for p in mechanism.pairs:
+        W = _complement(p.twists * scale, D)
+        if W.shape[0] == 0:
+            continue
+        pa, pb = pos.get(p.a), pos.get(p.b)
+        lead = min(x for x in (pa, pb) if x is not None)
+        by_lead.setdefault(lead, []).append((W, pa, pb))
+        for sign, q in ((-1.0, pa), (1.0, pb)):
+            if q is None:
+                continue
+            rr, cc = np.meshgrid(np.arange(W.shape[0]) + nrows, np.arange(D) + D * q, indexing="ij")
+            ri.append(rr.ravel()); ci.append(cc.ravel()); vals.append(sign * W.ravel())
+        nrows += W.shape[0]
+    if nb == 0 or nrows == 0:
+        return SparseRank(0, D * nb, nrows, order, [], 0.0)
+    K = sps.csr_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))),
+                       shape=(nrows, D * nb))
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal(D * nb)
+    smax = 0.0
+    for _ in range(30):                                           # power iteration on K^T K
+        y = K.T @ (K @ x)
+        nrm = float(np.linalg.norm(y))
+        if nrm == 0.0:
+            break
+        smax = np.sqrt(nrm / np.linalg.norm(x))
+        x = y / nrm
+    smax = max(smax, float(spla.norm(K, np.inf)) / np.sqrt(D * nb) if smax == 0 else smax)
+    tol = rtol * smax
+    carried = np.zeros((0, 0))       # rows over the bodies [p, p + width)
+    rank = 0
+    steps: list[tuple] = []
+    for p in range(nb):
+        new = by_lead.get(p, [])
+        hi = p + max(1, carried.shape[1] // D) - 1 if carried.size else p
+        for W, pa, pb in new:
+            hi = max(hi, *(q for q in (pa, pb) if q is not None))
+        width = hi - p + 1
+        nnew = sum(W.shape[0] for W, _, _ in new)
+        block = np.zeros((carried.shape[0] + nnew, D * width))
+        block[:carried.shape[0], :carried.shape[1]] = carried
+        r0 = carried.shape[0]
+        for W, pa, pb in new:
+            for sign, q in ((-1.0, pa), (1.0, pb)):
+                if q is not None:
+                    block[r0:r0 + W.shape[0], D * (q - p):D * (q - p + 1)] += sign * W
+            r0 += W.shape[0]
+        if block.shape[0] == 0:
+            steps.append((p, np.zeros((0, D)), np.zeros((0, 0)), np.eye(D), width))
+            carried = np.zeros((0, D * (width - 1)))
+            continue
+        B = np.asfortranarray(block[:, :D])
+        qr, tau, _, info = lapack.dgeqrf(B)
+        k = min(B.shape)
+        rest = np.asfortranarray(block[:, D:])
+        if rest.shape[1]:
+            rest, _, info = lapack.dormqr("L", "T", np.asfortranarray(qr[:, :k]), tau[:k], rest,
+                                          max(1, rest.shape[1] * 64))
+        R = np.triu(qr[:k, :D])
+        u, sv, vt = np.linalg.svd(R)
+        r = int(np.sum(sv > tol))
+        top = u.T @ rest[:k]                                      # rotated leading rows
+        pivots_B = sv[:r, None] * vt[:r]                          # (r, D)
+        steps.append((p, pivots_B, top[:r].copy(), vt[r:].T.copy(), width))
+        rank += r
+        carried = np.vstack([top[r:], rest[k:]])
+        if carried.size:
+            keep = np.linalg.norm(carried, axis=1) > tol
+            carried = carried[keep]
+            if carried.shape[0] > carried.shape[1]:
+                carried = scipy.linalg.qr(carried, mode="r")[0][:carried.shape[1]]
+            # drop trailing bodies that no row reaches any more
+            while carried.shape[1] > 0 and not np.any(np.abs(carried[:, -D:]) > 0):
+                carried = carried[:, :-D]
+        if carried.shape[0] == 0:
+            carried = np.zeros((0, 0))
+    return SparseRank(rank, D * nb, nrows, order, steps, tol)
+
+
+def _sparse_null_space(sr: SparseRank, D: int) -> np.ndarray:
+    """Body-twist null space (columns) by back substitution through the elimination steps."""
+    F = sum(st[3].shape[1] for st in sr.steps)
+    nb = len(sr.order)
+    T = np.zeros((D * nb, F))
+    col = F
+    for p, PB, X, Nb, width in reversed(sr.steps):
+        f = Nb.shape[1]
+        col -= f
+        if f:
+            T[D * p:D * (p + 1), col:col + f] = Nb
+        if PB.shape[0]:
+            later = T[D * (p + 1):D * (p + width)]
+            rhs = -(X[:, :later.shape[0]] @ later)               # (r, F)
+            T[D * p:D * (p + 1)] += np.linalg.lstsq(PB, rhs, rcond=None)[0]
+    return T
+
+
+def _instantaneous_sparse(mechanism: Mechanism, rtol: float) -> InstantaneousResult:
+    if not mechanism.has_geometry:
+        missing = [p.label for p in mechanism.pairs if p.twists is None]
+        raise MechanismError(f"the rank analysis needs the geometry of every joint; "
+                             f"{missing[0]} has none")
+    D = mechanism.D
+    scale = scale_vector(mechanism)
+    columns: list[tuple[int, int]] = []
+    for k, p in enumerate(mechanism.pairs):
+        columns.extend((k, t) for t in range(p.twists.shape[0]))
+    cols = len(columns)
+    rows = D * mechanism.loops
+    sr = sparse_rank(mechanism, rtol)
+    mobility = sr.unknowns - sr.rank
+    rank = cols - mobility
+    grub = grubler_of(mechanism)
+    idle, idle_bodies = _idle(mechanism, scale, columns, rtol)
+
+    def motions() -> np.ndarray:
+        Tb = _sparse_null_space(sr, D)
+        pos = {b: k for k, b in enumerate(sr.order)}
+        Q = np.zeros((cols, Tb.shape[1]))
+        c = 0
+        for p in mechanism.pairs:
+            S = (p.twists * scale).T                              # (D, f)
+            tb = Tb[D * pos[p.b]:D * (pos[p.b] + 1)] if p.b in pos else 0.0
+            ta = Tb[D * pos[p.a]:D * (pos[p.a] + 1)] if p.a in pos else 0.0
+            Q[c:c + S.shape[1]] = np.linalg.lstsq(S, tb - ta, rcond=None)[0]
+            c += S.shape[1]
+        return np.linalg.qr(Q)[0] if Q.shape[1] else Q
+
+    return InstantaneousResult(mobility=mobility, defect=mobility - grub, grubler=grub, rank=rank,
+                               rows=rows, sum_f=cols, dependent_rows=None, self_stresses=None,
+                               idle=idle, idle_bodies=idle_bodies, rtol=rtol, system=None,
+                               method="sparse", _sparse_motions=motions)

@@ -1,0 +1,335 @@
+"""Drawings of planar mechanisms from their file geometry.
+
+:func:`draw_planar_mechanism` turns a planar :class:`~mobilitylab.core.model.Mechanism`
+into a kinematic sketch with the usual symbols: bars and plates for the bodies,
+circles for revolute pins, a block on a guide for prismatic joints, a slot for
+pin-in-slot joints and hatched ground symbols for the fixed body.  Rigid
+subsystems (for example those found by
+:func:`~mobilitylab.analysis.generic.generic_mobility`) can be shaded in distinct
+colours.
+
+Examples
+--------
+>>> import matplotlib
+>>> matplotlib.use("Agg")
+>>> from mobilitylab.mechanisms.catalogue import build
+>>> ax = draw_planar_mechanism(build("planar four-bar"))
+>>> len(artists(ax, "pin"))
+4
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.model import Mechanism, joint_label
+
+#: Colours of highlighted groups, in order (colour-blind friendly, Okabe–Ito).
+HIGHLIGHT_COLOURS = ["#E69F00", "#56B4E9", "#009E73", "#CC79A7", "#D55E00", "#0072B2", "#F0E442"]
+
+
+def artists(ax: Any, kind: str) -> list[Any]:
+    """The artists of a drawing whose ``gid`` is ``kind`` or starts with ``kind + ':'``.
+
+    Every artist :func:`draw_planar_mechanism` adds carries a ``gid`` such as
+    ``'pin'``, ``'ground'``, ``'slider'``, ``'slot'``, ``'body:crank'``,
+    ``'stub:crank'`` or ``'highlight:1'``; this helper finds them (for tests
+    and for restyling a drawing).
+
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from mobilitylab.mechanisms.catalogue import build
+    >>> ax = draw_planar_mechanism(build("planar four-bar"))
+    >>> sorted(a.get_gid() for a in artists(ax, "body"))
+    ['body:coupler', 'body:crank', 'body:rocker']
+    """
+    found = []
+    for a in [*ax.patches, *ax.lines, *ax.collections, *ax.texts]:
+        gid = a.get_gid() or ""
+        if gid == kind or gid.startswith(kind + ":"):
+            found.append(a)
+    return found
+
+
+def joint_positions(mechanism: Mechanism) -> list[np.ndarray]:
+    """Where each joint of a planar mechanism is drawn (one 2-vector per joint).
+
+    Revolute and slot joints are drawn at their ``point``.  A prismatic joint
+    has only a direction, so it is drawn at the centroid of the points of its
+    moving body (the points of that body's other joints): a slider block then
+    sits on the pin that drives it.  If both bodies move, at the midpoint of
+    their two centroids; if the moving bodies have no other point, at the
+    centroid of the fixed body's points; failing that, at the centroid of all
+    points.
+
+    Raises
+    ------
+    MechanismError
+        If the mechanism is not planar or a joint lacks the geometry to draw it.
+
+    Examples
+    --------
+    >>> from mobilitylab.core.model import Joint, Mechanism
+    >>> slider_crank = Mechanism([
+    ...     Joint("R", ("frame", "crank"), point=(0, 0)),
+    ...     Joint("R", ("crank", "rod"), point=(1, 1)),
+    ...     Joint("R", ("rod", "slider"), point=(3, 0)),
+    ...     Joint("P", ("slider", "frame"), axis=(1, 0))], motion="planar")
+    >>> joint_positions(slider_crank)[3].tolist()
+    [3.0, 0.0]
+    """
+    if mechanism.motion != "planar":
+        raise MechanismError(f"only planar mechanisms can be drawn; this one is {mechanism.motion}")
+    pos: list[np.ndarray | None] = []
+    for i, j in enumerate(mechanism.joints):
+        where = joint_label(j, i)
+        if j.type in ("R", "slot"):
+            if j.point is None:
+                raise MechanismError(f"{where}: field 'point' is needed to draw the joint")
+            pos.append(np.asarray(j.point, float))
+        elif j.type == "P":
+            if j.axis is None:
+                raise MechanismError(f"{where}: field 'axis' is needed to draw the joint")
+            pos.append(None)
+        else:
+            raise MechanismError(f"{where}: a planar {j.type!r} joint cannot be drawn "
+                                 f"(only 'R', 'P' and 'slot' joints have a symbol)")
+    body_pts: dict[str, list[np.ndarray]] = {b: [] for b in mechanism.bodies}
+    for j, p in zip(mechanism.joints, pos):
+        if p is not None:
+            for b in j.bodies:
+                body_pts[b].append(p)
+    known = [p for p in pos if p is not None]
+    everything = np.mean(known, axis=0) if known else np.zeros(2)
+    out = []
+    for j, p in zip(mechanism.joints, pos):
+        if p is None:
+            moving = [np.mean(body_pts[b], axis=0) for b in j.bodies
+                      if body_pts[b] and b != mechanism.ground]
+            fixed = [np.mean(body_pts[b], axis=0) for b in j.bodies
+                     if body_pts[b] and b == mechanism.ground]
+            cents = moving or fixed
+            p = np.mean(cents, axis=0) if cents else everything
+        out.append(np.asarray(p, float))
+    return out
+
+
+def _unit2(v: Any) -> np.ndarray:
+    u = np.asarray(v, float)
+    return u / np.linalg.norm(u)
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (counter-clockwise) of 2-D points, by the monotone chain."""
+    pts = sorted({(float(x), float(y)) for x, y in points})
+    if len(pts) <= 2:
+        return np.array(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _area(poly: np.ndarray) -> float:
+    """Area of a simple polygon (shoelace formula); 0 for fewer than three vertices."""
+    if len(poly) < 3:
+        return 0.0
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def draw_planar_mechanism(mechanism: Mechanism, ax: Any = None, *,
+                          highlight: Sequence[Sequence[str]] | None = None,
+                          labels: bool = True) -> Any:
+    """Draw a planar mechanism as a kinematic sketch.
+
+    Parameters
+    ----------
+    mechanism
+        A planar mechanism with the geometry of every joint (``R``, ``P`` and
+        ``slot`` joints).
+    ax
+        Matplotlib axes to draw in; default a new figure's axes.
+    highlight
+        Groups of body names (for example ``generic_mobility(m).rigid_subsystems``)
+        to shade, one colour per group, with a legend entry per group.
+    labels
+        Write the body names (and the names of named joints).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes, with equal aspect ratio and no frame.
+
+    Notes
+    -----
+    The drawing uses only the joint geometry of the file, at the analysed
+    configuration; body positions are never invented except where the file
+    has none:
+
+    * a revolute (``R``) or ``slot`` joint sits at its ``point``; a pin shared
+      by several bodies (one joint with three or more bodies, or several joints
+      at the same point) is drawn once;
+    * a prismatic (``P``) joint has only a direction, so its slider block is
+      placed at the centroid of its moving body's other joint points (see
+      :func:`joint_positions`) and drawn along its ``axis``;
+    * a moving body is drawn between its joint points: a bar for two points, a
+      lightly filled plate (convex hull) for three or more (a bar if they are
+      collinear), and a short stub
+      pointing away from the centre of the drawing when it has a single joint
+      point (the rest of such a body is not known from the file);
+    * the fixed body is not drawn as one piece (its pivots may lie far apart):
+      each of its joint points gets a hatched ground symbol.
+
+    Every artist carries a ``gid`` (see :func:`artists`).
+
+    Raises
+    ------
+    MechanismError
+        If the mechanism is not planar, a joint cannot be drawn, or a
+        highlighted body does not exist.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    positions = joint_positions(mechanism)
+    groups = [list(g) for g in (highlight or [])]
+    colour_of: dict[str, str] = {}
+    for k, g in enumerate(groups):
+        for b in g:
+            if b not in mechanism.bodies:
+                raise MechanismError(f"highlight group {k + 1} names {b!r}, which is not a body of the mechanism")
+            colour_of.setdefault(b, HIGHLIGHT_COLOURS[k % len(HIGHLIGHT_COLOURS)])
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4))
+    P = np.array(positions)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    L = float(np.linalg.norm(hi - lo)) or 1.0
+    r_pin = 0.018 * L
+    centre = P.mean(axis=0)
+    ground = mechanism.ground
+
+    # attachment points of every body (a shared pin attaches all its bodies)
+    attach: dict[str, list[np.ndarray]] = {b: [] for b in mechanism.bodies}
+    for j, p in zip(mechanism.joints, positions):
+        for b in j.bodies:
+            attach[b].append(p)
+
+    def key(p: np.ndarray) -> tuple[float, float]:
+        return (round(float(p[0]) / (1e-6 * L)), round(float(p[1]) / (1e-6 * L)))
+
+    # ----- moving bodies
+    for b in mechanism.bodies:
+        if b == ground:
+            continue
+        pts = np.array(list({key(p): p for p in attach[b]}.values()))
+        col = colour_of.get(b)
+        if len(pts) == 1:
+            away = pts[0] - centre
+            away = away / np.linalg.norm(away) if np.linalg.norm(away) > 1e-9 * L else np.array([0.0, 1.0])
+            end = pts[0] + 0.12 * L * away
+            line = Line2D([pts[0][0], end[0]], [pts[0][1], end[1]], color="black", lw=3,
+                          solid_capstyle="round", zorder=2, gid=f"stub:{b}")
+            ax.add_line(line)
+            if col:
+                ax.add_line(Line2D(line.get_xdata(), line.get_ydata(), color=col, lw=12, alpha=0.5,
+                                   solid_capstyle="round", zorder=1, gid=f"shade:{b}"))
+            tip = end
+        elif len(pts) == 2 or _area(_hull(pts)) < 1e-6 * L * L:
+            if len(pts) > 2:        # collinear points: a bar between the two farthest apart
+                far = max(((a, c) for a in range(len(pts)) for c in range(a)),
+                          key=lambda ac: np.linalg.norm(pts[ac[0]] - pts[ac[1]]))
+                pts = pts[list(far)]
+            ax.add_line(Line2D(pts[:, 0], pts[:, 1], color="black", lw=3, solid_capstyle="round",
+                               zorder=2, gid=f"body:{b}"))
+            if col:
+                ax.add_line(Line2D(pts[:, 0], pts[:, 1], color=col, lw=12, alpha=0.5,
+                                   solid_capstyle="round", zorder=1, gid=f"shade:{b}"))
+            tip = pts.mean(axis=0)
+        else:
+            hull = _hull(pts)
+            ax.add_patch(Polygon(hull, closed=True, facecolor=col or "0.85", alpha=0.6 if col else 1.0,
+                                 edgecolor="black", lw=2, zorder=1.5, gid=f"body:{b}"))
+            tip = pts.mean(axis=0)
+        if labels:
+            ax.text(tip[0] + 0.02 * L, tip[1] + 0.02 * L, b, fontsize=9, color="0.2", zorder=6,
+                    gid=f"label:{b}")
+
+    # ----- ground symbols (hatched) at every point of the fixed body
+    gcol = colour_of.get(ground)
+    for p in {key(p): p for p in attach[ground]}.values():
+        w, h = 0.09 * L, 0.035 * L
+        tri = Polygon([p, p + [-0.5 * w, -1.2 * h], p + [0.5 * w, -1.2 * h]], closed=True,
+                      facecolor=gcol or "white", edgecolor="black", lw=1.2, zorder=2.5, gid="ground")
+        ax.add_patch(tri)
+        ax.add_patch(Rectangle(p + [-0.75 * w, -1.2 * h - 0.6 * h], 1.5 * w, 0.6 * h, facecolor="none",
+                               edgecolor=gcol or "black", hatch="////", lw=0, zorder=2.5, gid="ground"))
+        ax.add_line(Line2D([p[0] - 0.75 * w, p[0] + 0.75 * w], [p[1] - 1.2 * h] * 2, color="black", lw=1.5,
+                           zorder=2.6, gid="ground"))
+    if labels and attach[ground]:
+        gp = min(attach[ground], key=lambda p: (p[1], p[0]))
+        ax.text(gp[0] + 0.06 * L, gp[1] - 0.07 * L, f"{ground} (fixed)", fontsize=8, color="0.3",
+                zorder=6, gid=f"label:{ground}")
+
+    # ----- joints
+    pins_drawn: set[tuple[float, float]] = set()
+    for i, (j, p) in enumerate(zip(mechanism.joints, positions)):
+        if j.type in ("R", "slot"):
+            if j.type == "slot":
+                u = _unit2(j.axis)
+                nrm = np.array([-u[1], u[0]])
+                half, wid = 0.07 * L, 1.6 * r_pin
+                corners = [p - half * u - wid * nrm, p + half * u - wid * nrm,
+                           p + half * u + wid * nrm, p - half * u + wid * nrm]
+                ax.add_patch(Polygon(corners, closed=True, facecolor="white", edgecolor="black", lw=1.5,
+                                     zorder=3, gid="slot"))
+            k = key(p)
+            if k not in pins_drawn:
+                pins_drawn.add(k)
+                ax.add_patch(Circle(p, r_pin, facecolor="white", edgecolor="black", lw=1.5, zorder=4,
+                                    gid="pin"))
+        else:  # prismatic: a block on a guide line
+            u = _unit2(j.axis)
+            nrm = np.array([-u[1], u[0]])
+            g = 0.14 * L
+            ax.add_line(Line2D([p[0] - g * u[0], p[0] + g * u[0]], [p[1] - g * u[1], p[1] + g * u[1]],
+                               color="black", lw=1.5, zorder=2.8, gid="slider"))
+            a, c = 0.05 * L, 0.03 * L
+            block = [p - a * u - c * nrm, p + a * u - c * nrm, p + a * u + c * nrm, p - a * u + c * nrm]
+            ax.add_patch(Polygon(block, closed=True, facecolor="white", edgecolor="black", lw=1.5,
+                                 zorder=3, gid="slider"))
+        if labels and j.name:
+            ax.text(p[0] - 0.03 * L, p[1] + 0.03 * L, j.name, fontsize=8, color="tab:blue",
+                    ha="right", zorder=6, gid=f"label:joint:{i}")
+
+    # ----- legend for the highlighted groups
+    if groups:
+        handles = [Rectangle((0, 0), 1, 1, facecolor=HIGHLIGHT_COLOURS[k % len(HIGHLIGHT_COLOURS)], alpha=0.6,
+                             gid=f"highlight:{k + 1}") for k in range(len(groups))]
+        names = [", ".join(g) for g in groups]
+        ax.legend(handles, names, loc="upper center", bbox_to_anchor=(0.5, 0.0), fontsize=8,
+                  title="highlighted", title_fontsize=8, frameon=False)
+
+    pad = 0.15 * L
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    if mechanism.name:
+        ax.set_title(mechanism.name, fontsize=10)
+    return ax
