@@ -42,8 +42,8 @@ def _trihedral_bricard() -> tuple[Callable[..., Any], list[dict[str, Any]]]:
 
 SLIDERS: dict[str, Callable[[], tuple[Callable[..., Any], list[dict[str, Any]]]]] = {
     "trihedral Bricard (Sect. 4.2.4)": _trihedral_bricard,
-    "line-symmetric Bricard (Sect. 4.2.5)": lambda: (__import__("mobilitylab.mechanisms.bricard_line", fromlist=["_"]).LineBricardRenderer(), [{"phi1": float(p), "branch": k} for k in (1, 2) for p in range(-30, 211, 10)]),  # noqa: E501
-    "homokinetic coupling and Hooke's joint (Sect. 4.2.6)": lambda: (__import__("mobilitylab.mechanisms.couplings", fromlist=["_"]).CouplingRenderer(), [{"phi1": float(p), "beta": b} for b in (0, 20, 40) for p in __import__("numpy").arange(0, 360, 22.5)]),  # noqa: E501
+    "line-symmetric Bricard (Sect. 4.2.5)": lambda: (__import__("mobilitylab.viz.bricard_line", fromlist=["_"]).LineBricardRenderer(), [{"phi1": float(p), "branch": k} for k in (1, 2) for p in range(-30, 211, 10)]),  # noqa: E501
+    "homokinetic coupling and Hooke's joint (Sect. 4.2.6)": lambda: (__import__("mobilitylab.viz.couplings", fromlist=["_"]).CouplingRenderer(), [{"phi1": float(p), "beta": b} for b in (0, 20, 40) for p in __import__("numpy").arange(0, 360, 22.5)]),  # noqa: E501
 }
 """Named explorers to time: ``name -> make()`` returning ``(render, list of keyword dicts)``."""
 

@@ -140,4 +140,5 @@ def test_animation_html_has_no_cdn_link():
 
 
 def test_public_names():
-    assert set(explorer.__all__) >= {"frame_explorer", "render_timed", "running_under_test"}
+    assert set(explorer.__all__) >= {"frame_explorer", "render_timed", "frames", "controls"}
+    assert all(hasattr(explorer, name) for name in explorer.__all__)

@@ -117,3 +117,16 @@ def test_import_mobilitylab_is_light() -> None:
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=PACKAGE.parent)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+PUBLIC = sorted(m for m in _KNOWN if not m.endswith("__main__") and not any(p.startswith("_") for p in m.split(".")))
+
+
+@pytest.mark.parametrize("name", PUBLIC)
+def test_all_names_exist(name: str) -> None:
+    """Every name a module lists in ``__all__`` is defined there (none left behind by a move)."""
+    import importlib
+
+    module = importlib.import_module(name)
+    missing = [n for n in getattr(module, "__all__", []) if not hasattr(module, n)]
+    assert not missing, f"{name}.__all__ lists names it does not define: {missing}"

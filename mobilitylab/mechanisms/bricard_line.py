@@ -54,11 +54,10 @@ from mobilitylab.mechanisms.chains import ChainConfiguration, to_mechanism
 
 __all__ = [
     "AXIS_BASIS", "HANDEDNESS", "EDGE_TERMS", "PHI1_MIN", "PHI1_MAX", "PHI2_AT_BOUNDS",
-    "SECOND_CONFIGURATION", "RIGID_POSITION", "book_matrix", "radicand", "phi2_branch", "phi3_from", "joint_angles",
-    "closure_residual", "closure_error", "configuration", "solve", "mechanism", "phi2_rate",
-    "symmetry_line", "symmetry_error", "reversed_residual", "reversed_configuration",
-    "rigid_positions", "continue_motion", "body_plates", "body_meshes", "export_meshes",
-    "LineBricardRenderer",
+    "SECOND_CONFIGURATION", "RIGID_POSITION", "book_matrix", "radicand", "phi2_branch", "phi3_from",
+    "joint_angles", "closure_residual", "closure_error", "configuration", "solve", "mechanism", "phi2_rate",
+    "symmetry_line", "symmetry_error", "reversed_residual", "reversed_configuration", "rigid_positions",
+    "continue_motion", "body_plates",
 ]
 
 AXIS_BASIS = (0, 2, 0, 1, 2, 1)

@@ -67,10 +67,10 @@ from mobilitylab.mechanisms.catalogue import register
 from mobilitylab.mechanisms.chains import ChainConfiguration
 
 __all__ = [
-    "NAME", "PHI1_RANGE_DEG", "PHI2_RANGE_DEG", "ASSEMBLY_TOL", "book_matrices", "closure_residuals", "phi2_of",
-    "joint_angles", "configuration", "configuration_from_angles", "build_mechanism",
-    "phi2_dot", "phi2_ddot", "flap_length", "trihedral_check", "plane_symmetry_error",
-    "meshes", "scene", "export_model", "collisions", "collision_scan", "motion_loop",
+    "NAME", "PHI1_RANGE_DEG", "PHI2_RANGE_DEG", "ASSEMBLY_TOL", "book_matrices", "closure_residuals",
+    "phi2_of", "joint_angles", "configuration", "configuration_from_angles", "build_mechanism", "phi2_dot",
+    "phi2_ddot", "flap_length", "trihedral_check", "plane_symmetry_error", "collisions", "collision_scan",
+    "motion_loop",
 ]
 
 NAME = "trihedral plane-symmetric Bricard mechanism"

@@ -1,4 +1,4 @@
-"""Closed chains of revolute bodies in 3-D: poses, drawings, cardboard models.
+"""Closed chains of revolute bodies in 3-D: poses, cardboard plates and their collisions.
 
 Shared toolkit of the chapters on the Bricard mechanisms and the homokinetic
 couplings (Sects. 4.2.4-4.2.6 of Wittenburg's *Kinematics*).  A single closed
@@ -21,11 +21,10 @@ configuration by a :class:`ChainConfiguration`:
 
 :func:`to_mechanism` turns a configuration into a :class:`~mobilitylab.core.model.Mechanism`
 of ``R`` joints that ``mobilitylab.analyze`` accepts;
-:func:`draw_chain` and :class:`ChainRenderer` draw it with matplotlib (the
-renderer reuses one figure, for :func:`~mobilitylab.notebook.explorer.frame_explorer`),
-:func:`body_plates`, :func:`chain_meshes` and :func:`export_meshes` build and
-write "cardboard" models with trimesh, and :func:`plate_collisions` tests the
-plates of different bodies for interpenetration exactly.
+:func:`body_plates` gives the "cardboard" plates of the bodies (drawn by
+:mod:`mobilitylab.viz.chains`, built and written as meshes by
+:mod:`mobilitylab.viz.meshes`), and :func:`plate_collisions` tests the plates
+of different bodies for interpenetration exactly.
 
 Cardboard plates
 ----------------
@@ -63,10 +62,9 @@ from mobilitylab.core.kinematics import rotation
 from mobilitylab.core.model import Joint, Mechanism
 
 __all__ = [
-    "ChainConfiguration", "rotation_about", "rotations_from_book", "consistency_error",
-    "to_mechanism", "common_perpendicular", "body_plates", "draw_chain", "update_chain", "ChainRenderer",
-    "chain_meshes", "chain_scene", "export_meshes", "write_meshes", "meshes_scene", "thick_triangle", "triangle_intersection", "triangle_distance",
-    "plate_collisions", "BODY_COLORS", "GEOMETRY_TOL", "CONTACT_TOL",
+    "ChainConfiguration", "rotation_about", "rotations_from_book", "consistency_error", "to_mechanism",
+    "common_perpendicular", "body_plates", "triangle_intersection", "triangle_distance", "plate_collisions",
+    "GEOMETRY_TOL", "CONTACT_TOL",
 ]
 
 GEOMETRY_TOL = 1e-9

@@ -58,8 +58,10 @@ from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.chains import rotation_about
 
-__all__ = ["HomokineticCoupling", "hooke_output_angle", "hooke_ratio", "hooke_symbolic",
-           "hooke_mechanism", "sigma_normal", "CouplingRenderer", "NEWTON_TOL", "MAX_STEP"]
+__all__ = [
+    "HomokineticCoupling", "hooke_output_angle", "hooke_ratio", "hooke_symbolic", "hooke_mechanism",
+    "sigma_normal", "NEWTON_TOL", "MAX_STEP",
+]
 
 NEWTON_TOL = 1e-14
 """Residual (length units) at which the closure solver stops."""

@@ -36,27 +36,11 @@ import ipywidgets as widgets
 
 from mobilitylab.viz.renderer import close_figure, figure_bytes
 
-__all__ = [
-    "frame_explorer",
-    "render_timed",
-    "running_under_test",
-    "figure_bytes",
-    "frames",
-    "controls",
-    "animation_html",
-]
+__all__ = ["frame_explorer", "render_timed", "frames", "controls"]
 
 #: Parameters with at most this many values get toggle buttons instead of a
 #: slider, unless the values are numbers and there are more than three of them.
 _MAX_TOGGLES = 6
-
-
-
-
-
-
-
-
 
 
 def render_timed(
@@ -205,18 +189,41 @@ def frame_explorer(
     frame is rendered once, when this function is called.  Keep it in the low
     hundreds: every frame is embedded in the web page.
     """
+    names = list(parameters)
+    value_lists = _value_lists(parameters)
+    frame_widgets = _render_frames(render, names, value_lists, frame_format, dpi)
+    top, level_stacks = _nest_stacks(frame_widgets, [len(values) for values in value_lists])
+    control_widgets, boxes, links = [], [], []
+    for level, name in enumerate(names):
+        control, box, level_links = _link_control(parameters[name][0], value_lists[level], level_stacks[level])
+        control_widgets.append(control)
+        boxes.append(box)
+        links.extend(level_links)
+    explorer = widgets.VBox([*boxes, top])
+    explorer.add_class("mobilitylab-explorer")
+    explorer.explorer_controls = control_widgets
+    explorer.explorer_frames = frame_widgets
+    explorer.explorer_links = links
+    return explorer
+
+
+def _value_lists(parameters: Mapping[str, tuple[str, Sequence[Any]]]) -> list[list[Any]]:
+    """The values of every parameter, in order; a one-line error for no parameter or no values."""
     if not parameters:
         raise ValueError("frame_explorer needs at least one parameter")
-    names = list(parameters)
     value_lists = []
-    for name in names:
-        label, values = parameters[name]
+    for name, (_, values) in parameters.items():
         values = list(values)
         if not values:
             raise ValueError(f"parameter {name!r} has no values")
         value_lists.append(values)
+    return value_lists
 
-    frame_widgets: list[widgets.Image] = []
+
+def _render_frames(render: Callable[..., Any], names: list[str], value_lists: list[list[Any]],
+                   frame_format: str, dpi: int) -> list[widgets.Image]:
+    """Render, encode and close one figure per combination of values (in :func:`itertools.product` order)."""
+    frame_widgets = []
     for combination in itertools.product(*value_lists):
         figure = render(**dict(zip(names, combination)))
         try:
@@ -224,39 +231,35 @@ def frame_explorer(
         finally:
             close_figure(figure)
         frame_widgets.append(widgets.Image(value=data, format=frame_format))
+    return frame_widgets
 
-    # Build nested stacks bottom-up; remember the stacks of every level.
-    level_stacks: list[list[widgets.Stack]] = [[] for _ in names]
+
+def _nest_stacks(frame_widgets: list[widgets.Image],
+                 sizes: list[int]) -> tuple[widgets.Stack, list[list[widgets.Stack]]]:
+    """Nest the frames bottom-up in stacks, one level per parameter: the top stack and every level's stacks.
+
+    ``level_stacks[level]`` is in creation order, which is product order.
+    """
+    level_stacks: list[list[widgets.Stack]] = [[] for _ in sizes]
     children: list[widgets.Widget] = list(frame_widgets)
-    for level in reversed(range(len(names))):
-        size = len(value_lists[level])
+    for level in reversed(range(len(sizes))):
         grouped = []
-        for start in range(0, len(children), size):
-            stack = widgets.Stack(children[start : start + size], selected_index=0)
+        for start in range(0, len(children), sizes[level]):
+            stack = widgets.Stack(children[start : start + sizes[level]], selected_index=0)
             level_stacks[level].append(stack)
             grouped.append(stack)
         children = grouped
     (top,) = children
-    # level_stacks[level] is in creation order, which is product order.
+    return top, level_stacks
 
-    control_widgets = []
-    boxes = []
-    links = []
-    for level, name in enumerate(names):
-        label = parameters[name][0]
-        control, box, trait = _make_control(label, value_lists[level])
-        links.extend(getattr(box, "explorer_links", []))
-        for stack in level_stacks[level]:
-            links.append(widgets.jslink((control, trait), (stack, "selected_index")))
-        control_widgets.append(control)
-        boxes.append(box)
 
-    explorer = widgets.VBox([*boxes, top])
-    explorer.add_class("mobilitylab-explorer")
-    explorer.explorer_controls = control_widgets
-    explorer.explorer_frames = frame_widgets
-    explorer.explorer_links = links
-    return explorer
+def _link_control(label: str, values: list[Any],
+                  stacks: list[widgets.Stack]) -> tuple[widgets.Widget, widgets.Widget, list[Any]]:
+    """One parameter's control, the box showing it, and its client-side links to its level's stacks."""
+    control, box, trait = _make_control(label, values)
+    links = list(getattr(box, "explorer_links", []))
+    links += [widgets.jslink((control, trait), (stack, "selected_index")) for stack in stacks]
+    return control, box, links
 
 
 def frames(explorer: widgets.Widget) -> list[widgets.Image]:
@@ -267,7 +270,3 @@ def frames(explorer: widgets.Widget) -> list[widgets.Image]:
 def controls(explorer: widgets.Widget) -> list[widgets.Widget]:
     """Controls of an explorer made by :func:`frame_explorer`, one per parameter."""
     return list(explorer.explorer_controls)
-
-
-
-

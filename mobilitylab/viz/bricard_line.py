@@ -23,6 +23,7 @@ from mobilitylab.mechanisms.bricard_line import (
 from mobilitylab.mechanisms.chains import ChainConfiguration
 from mobilitylab.viz.chains import BODY_COLORS
 from mobilitylab.viz.meshes import thick_triangle, write_meshes
+from mobilitylab.viz.renderer import FrameRenderer, set_cube_limits
 
 
 def body_meshes(config: ChainConfiguration, leg: float = 0.5, thickness: float = 0.02,
@@ -65,33 +66,26 @@ def export_meshes(path: str | Path, config: ChainConfiguration, leg: float = 0.5
     return write_meshes(path, body_meshes(config, leg))
 
 
-class LineBricardRenderer:
+class LineBricardRenderer(FrameRenderer):
     """Fast frame renderer: ``renderer(phi1=deg, branch=k)`` returns a reused matplotlib Figure.
 
     The 3-D view shows the six plates, the joint axes (dash-dotted, numbered)
     and a readout of all joint angles; outside the real range the frame says
     "cannot be assembled here".  Artists are made once and then only moved.
-    One figure (not managed by pyplot) is reused, so closing it is harmless.
+    One figure (not managed by pyplot) is reused, so closing it is harmless
+    (:class:`~mobilitylab.viz.renderer.FrameRenderer`).
     """
 
     def __init__(self, figsize: tuple[float, float] = (6.0, 3.6), elev: float = 24.0,
                  azim: float = -58.0, leg: float = 0.5, extra: float = 0.35) -> None:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+        super().__init__(figsize, [[-0.06, -0.08, 0.76, 1.06]], view=(elev, azim), readout_x=0.7,
+                         heading_y=0.96, warning_x=0.32)
         self.leg, self.extra = leg, extra
-        self.figure = Figure(figsize=figsize)
-        FigureCanvasAgg(self.figure)
-        ax = self.figure.add_axes([-0.06, -0.08, 0.76, 1.06], projection="3d")
-        ax.view_init(elev=elev, azim=azim)
-        ax.set_axis_off()
+        ax = self.ax
         # the corners and plates stay in [-0.37, 1.37] x [-1.37, 0.37] x [-1.23, 1.23] on the whole loop
-        ax.set_xlim(-0.75, 1.75)
-        ax.set_ylim(-1.75, 0.75)
-        ax.set_zlim(-1.25, 1.25)
-        ax.set_box_aspect((1, 1, 1), zoom=1.4)
-        self.ax = ax
+        set_cube_limits(ax, (0.5, -0.5, 0.0), 1.25, zoom=1.4)
         self.polys = []
         for b in range(6):
             col = Poly3DCollection([np.zeros((3, 3))], facecolor=BODY_COLORS[b], edgecolor="k",
@@ -100,26 +94,18 @@ class LineBricardRenderer:
             self.polys.append(col)
         self.lines = [ax.plot([0, 0], [0, 0], [0, 0], color="k", lw=1.4, ls="-.")[0] for _ in range(6)]
         self.labels = [ax.text(0, 0, 0, str(k + 1), fontsize=8) for k in range(6)]
-        self.text = self.figure.text(0.7, 0.5, "", family="monospace", fontsize=9, va="center")
-        self.heading = self.figure.text(0.02, 0.96, "", fontsize=10, va="top")
-        self.warning = self.figure.text(0.32, 0.5, "", fontsize=13, color="#b00000", ha="center")
+        self.moving = [*self.polys, *self.lines, *self.labels]
 
     def draw(self, config: ChainConfiguration | None, heading: str = "", reason: str = "") -> Any:
-        """Draw ``config`` (or the "cannot be assembled" notice if it is None)."""
-        self.heading.set_text(heading)
-        visible = config is not None
-        for artist in [*self.polys, *self.lines, *self.labels]:
-            artist.set_visible(visible)
-        if not visible:
-            self.warning.set_text("cannot be assembled here" + (f"\n{reason}" if reason else ""))
-            self.text.set_text("")
-            return self.figure
-        self.warning.set_text("")
+        """Draw ``config`` (or the "cannot be assembled" notice, with ``reason``, if it is None)."""
+        self.set_heading(heading)
+        if config is None:
+            return self.cannot_assemble(reason)
         plates = body_plates(config, self.leg)
         for b in range(6):
             self.polys[b].set_verts([plates[b]])
         for k in range(6):
-            p, u = config.points[k], config.axes[k]
+            p = config.points[k]
             # joint k+1 runs from Q_k along the body-k edge; draw the unit hinge lengthened both ways
             a, s = EDGE_TERMS[k]
             e = s * config.rotations[k][:, a]
@@ -127,8 +113,7 @@ class LineBricardRenderer:
             self.lines[k].set_data_3d(*seg.T)
             self.labels[k].set_position_3d(seg[1])
         rows = [f"φ{k + 1} = {d:8.2f}°" for k, d in enumerate(config.degrees())]
-        self.text.set_text("joint angles\n" + "\n".join(rows))
-        return self.figure
+        return self.show("joint angles\n" + "\n".join(rows))
 
     def __call__(self, phi1: float, branch: int = 2) -> Any:
         """Solve at ``phi1`` (degrees) on ``branch`` and draw."""
@@ -136,8 +121,6 @@ class LineBricardRenderer:
         try:
             config = solve(np.radians(phi1), branch)
         except MechanismError:
-            return self.draw(None, head, f"(φ1 outside [{np.degrees(PHI1_MIN):.1f}°, "
-                                         f"{np.degrees(PHI1_MAX):.1f}°])")
+            return self.draw(None, head, f"φ1 outside [{np.degrees(PHI1_MIN):.1f}°, "
+                                         f"{np.degrees(PHI1_MAX):.1f}°]")
         return self.draw(config, head)
-
-

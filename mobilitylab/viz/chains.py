@@ -14,6 +14,7 @@ import numpy as np
 
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.mechanisms.chains import ChainConfiguration, body_plates, flap_lengths
+from mobilitylab.viz.renderer import FrameRenderer, bounding_cube, set_cube_limits
 
 BODY_COLORS = ["#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                "#8c564b", "#e377c2", "#bcbd22", "#17becf"]
@@ -91,7 +92,7 @@ def update_chain(artists: dict[str, Any], config: ChainConfiguration) -> None:
         text.set_position_3d(segs[k][1])
 
 
-class ChainRenderer:
+class ChainRenderer(FrameRenderer):
     """A fast figure renderer for :func:`~mobilitylab.notebook.explorer.frame_explorer` and live sliders.
 
     ``renderer(**values)`` calls ``solve(**values)``; a
@@ -99,16 +100,17 @@ class ChainRenderer:
     made, later only moved), together with a readout of all joint angles.  If
     ``solve`` returns ``None`` or raises :class:`~mobilitylab.core.errors.MechanismError`,
     the frame shows ``"cannot be assembled here"`` (with the error message)
-    instead.  One figure, not managed by pyplot, is reused for every call, so
-    closing it (as ``frame_explorer`` does) is harmless; the figure returned is
-    therefore only valid until the next call.
+    instead.  One figure, not managed by pyplot, is reused for every call
+    (:class:`~mobilitylab.viz.renderer.FrameRenderer`), so closing it (as
+    ``frame_explorer`` does) is harmless; the figure returned is therefore
+    only valid until the next call.
 
     Parameters
     ----------
     solve
         ``solve(**values) -> ChainConfiguration | None``.
     flap
-        Hinge lengths, as in :func:`body_plates`.
+        Hinge lengths, as in :func:`~mobilitylab.mechanisms.chains.body_plates`.
     limits
         Half-width of the cubic plot box and its centre, ``(half, centre)``;
         by default it is fitted to the first configuration drawn.
@@ -127,66 +129,39 @@ class ChainRenderer:
                  figsize: tuple[float, float] = (6.4, 4.0), elev: float = 22.0, azim: float = -60.0,
                  title: Callable[[dict[str, Any], ChainConfiguration | None], str] | str | None = None,
                  axis_extra: float = 0.4, zoom: float = 1.25) -> None:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-
+        super().__init__(figsize, [[-0.04, -0.06, 0.74, 1.08]], view=(elev, azim), readout_x=0.67,
+                         heading_y=0.95, warning_x=0.33, wrap_warning=True)
         self.solve = solve
         self.flap = flap
         self.limits = limits
         self.title = title
         self.axis_extra = axis_extra
         self.zoom = zoom
-        self.figure = Figure(figsize=figsize)
-        FigureCanvasAgg(self.figure)
-        self.ax = self.figure.add_axes([-0.04, -0.06, 0.74, 1.08], projection="3d")
-        self.ax.view_init(elev=elev, azim=azim)
-        self.ax.set_axis_off()
-        self.text = self.figure.text(0.67, 0.5, "", family="monospace", fontsize=9, va="center")
-        self.heading = self.figure.text(0.02, 0.95, "", fontsize=10, va="top")
-        self.warning = self.figure.text(0.33, 0.5, "", fontsize=13, color="#b00000", ha="center",
-                                        va="center", wrap=True)
         self.artists: dict[str, Any] | None = None
 
     def _fit(self, config: ChainConfiguration) -> None:
         if self.limits is None:
             pts = np.concatenate([body_plates(config, self.flap).reshape(-1, 3), config.points])
-            centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
-            half = 0.5 * float((pts.max(axis=0) - pts.min(axis=0)).max()) + self.axis_extra
-            self.limits = (half, centre)
+            self.limits = bounding_cube(pts, margin=self.axis_extra)
         half, centre = self.limits
-        c = np.asarray(centre, float)
-        self.ax.set_xlim(c[0] - half, c[0] + half)
-        self.ax.set_ylim(c[1] - half, c[1] + half)
-        self.ax.set_zlim(c[2] - half, c[2] + half)
-        self.ax.set_box_aspect((1, 1, 1), zoom=self.zoom)
+        set_cube_limits(self.ax, centre, half, zoom=self.zoom)
 
     def __call__(self, **values: Any) -> Any:
         try:
-            config = self.solve(**values)
-            reason = "" if config is not None else ""
+            config, reason = self.solve(**values), ""
         except MechanismError as exc:
             config, reason = None, str(exc)
         if callable(self.title):
-            self.heading.set_text(self.title(values, config))
+            self.set_heading(self.title(values, config))
         elif self.title is not None:
-            self.heading.set_text(self.title)
+            self.set_heading(self.title)
         if config is None:
-            if self.artists is not None:
-                for artist in [*self.artists["bodies"], *self.artists["axes"], *self.artists["labels"]]:
-                    artist.set_visible(False)
-            self.warning.set_text("cannot be assembled here" + (f"\n({reason})" if reason else ""))
-            self.text.set_text("")
-            return self.figure
-        self.warning.set_text("")
+            return self.cannot_assemble(reason)
         if self.artists is None:
             self._fit(config)
             self.artists = draw_chain(self.ax, config, flap=self.flap, axis_extra=self.axis_extra)
+            self.moving = [*self.artists["bodies"], *self.artists["axes"], *self.artists["labels"]]
         else:
             update_chain(self.artists, config)
-            for artist in [*self.artists["bodies"], *self.artists["axes"], *self.artists["labels"]]:
-                artist.set_visible(True)
         rows = [f"φ{name:<2}= {deg:8.2f}°" for name, deg in zip(config.joint_names, config.degrees())]
-        self.text.set_text("joint angles\n" + "\n".join(rows))
-        return self.figure
-
-
+        return self.show("joint angles\n" + "\n".join(rows))

@@ -20,10 +20,11 @@ from mobilitylab.mechanisms.couplings import (
     sigma_normal,
 )
 from mobilitylab.viz.chains import BODY_COLORS
+from mobilitylab.viz.renderer import FrameRenderer, set_cube_limits
 
 
 @dataclass
-class CouplingRenderer:
+class CouplingRenderer(FrameRenderer):
     """Side-by-side 3-D view of the homokinetic coupling and Hooke's joint, for :func:`~mobilitylab.notebook.explorer.frame_explorer`.
 
     ``renderer(phi1=..., beta=...)`` (angles in degrees) returns one reused
@@ -48,15 +49,12 @@ class CouplingRenderer:
     figsize: tuple[float, float] = (8.0, 3.6)
 
     def __post_init__(self) -> None:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-
+        FrameRenderer.__init__(self, self.figsize, [[0.0, 0.06, 0.5, 0.84], [0.5, 0.06, 0.5, 0.84]],
+                               view=(24, -62))
         self._cache: dict[float, np.ndarray] = {}
-        self.figure = Figure(figsize=self.figsize)
-        FigureCanvasAgg(self.figure)
-        self.axes = [self.figure.add_axes([0.0, 0.06, 0.5, 0.84], projection="3d"),
-                     self.figure.add_axes([0.5, 0.06, 0.5, 0.84], projection="3d")]
         self.caption = self.figure.text(0.5, 0.02, "", ha="center", fontsize=10)
+        for ax in self.axes:
+            set_cube_limits(ax, (0.0, 0.0, 0.0), 2.1, zoom=1.0)
 
     def solution(self, phi1_deg: float, beta_deg: float) -> np.ndarray:
         """Closure solution ``(phi2, theta3, theta4)`` at the given angles (degrees)."""
@@ -121,16 +119,8 @@ class CouplingRenderer:
     def __call__(self, phi1: float, beta: float) -> Any:
         left, right, phi2, phi2h = self.segments(phi1, beta)
         if not hasattr(self, "_artists"):
-            self._artists = []
-            for ax, items in zip(self.axes, (left, right)):
-                ax.set_axis_off()
-                ax.view_init(elev=24, azim=-62)
-                half = 2.1
-                ax.set_xlim(-half, half)
-                ax.set_ylim(-half, half)
-                ax.set_zlim(-half, half)
-                ax.set_box_aspect((1, 1, 1))
-                self._artists.append([ax.plot(*P.T, **style)[0] for P, style in items])
+            self._artists = [[ax.plot(*P.T, **style)[0] for P, style in items]
+                             for ax, items in zip(self.axes, (left, right))]
         else:
             for artists, items in zip(self._artists, (left, right)):
                 for artist, (P, _) in zip(artists, items):

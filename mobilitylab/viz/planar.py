@@ -20,7 +20,8 @@ Examples
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -204,128 +205,33 @@ def draw_planar_mechanism(mechanism: Mechanism, ax: Any = None, *,
         highlighted body does not exist.
     """
     import matplotlib.pyplot as plt
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Circle, Polygon, Rectangle
 
     positions = joint_positions(mechanism)
-    groups = [list(g) for g in (highlight or [])]
-    colour_of: dict[str, str] = {}
-    for k, g in enumerate(groups):
-        for b in g:
-            if b not in mechanism.bodies:
-                raise MechanismError(f"highlight group {k + 1} names {b!r}, which is not a body of the mechanism")
-            colour_of.setdefault(b, HIGHLIGHT_COLOURS[k % len(HIGHLIGHT_COLOURS)])
+    groups, colour_of = _highlight_colours(mechanism, highlight)
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 4))
     P = np.array(positions)
     lo, hi = P.min(axis=0), P.max(axis=0)
-    L = float(np.linalg.norm(hi - lo)) or 1.0
-    r_pin = 0.018 * L
-    centre = P.mean(axis=0)
-    ground = mechanism.ground
-
+    sketch = _Sketch(ax, float(np.linalg.norm(hi - lo)) or 1.0, P.mean(axis=0))
     # attachment points of every body (a shared pin attaches all its bodies)
     attach: dict[str, list[np.ndarray]] = {b: [] for b in mechanism.bodies}
     for j, p in zip(mechanism.joints, positions):
         for b in j.bodies:
             attach[b].append(p)
-
-    def key(p: np.ndarray) -> tuple[float, float]:
-        return (round(float(p[0]) / (1e-6 * L)), round(float(p[1]) / (1e-6 * L)))
-
-    # ----- moving bodies
     for b in mechanism.bodies:
-        if b == ground:
-            continue
-        pts = np.array(list({key(p): p for p in attach[b]}.values()))
-        col = colour_of.get(b)
-        if len(pts) == 1:
-            away = pts[0] - centre
-            away = away / np.linalg.norm(away) if np.linalg.norm(away) > 1e-9 * L else np.array([0.0, 1.0])
-            end = pts[0] + 0.12 * L * away
-            line = Line2D([pts[0][0], end[0]], [pts[0][1], end[1]], color="black", lw=3,
-                          solid_capstyle="round", zorder=2, gid=f"stub:{b}")
-            ax.add_line(line)
-            if col:
-                ax.add_line(Line2D(line.get_xdata(), line.get_ydata(), color=col, lw=12, alpha=0.5,
-                                   solid_capstyle="round", zorder=1, gid=f"shade:{b}"))
-            tip = end
-        elif len(pts) == 2 or _area(_hull(pts)) < 1e-6 * L * L:
-            if len(pts) > 2:        # collinear points: a bar between the two farthest apart
-                far = max(((a, c) for a in range(len(pts)) for c in range(a)),
-                          key=lambda ac: np.linalg.norm(pts[ac[0]] - pts[ac[1]]))
-                pts = pts[list(far)]
-            ax.add_line(Line2D(pts[:, 0], pts[:, 1], color="black", lw=3, solid_capstyle="round",
-                               zorder=2, gid=f"body:{b}"))
-            if col:
-                ax.add_line(Line2D(pts[:, 0], pts[:, 1], color=col, lw=12, alpha=0.5,
-                                   solid_capstyle="round", zorder=1, gid=f"shade:{b}"))
-            tip = pts.mean(axis=0)
-        else:
-            hull = _hull(pts)
-            ax.add_patch(Polygon(hull, closed=True, facecolor=col or "0.85", alpha=0.6 if col else 1.0,
-                                 edgecolor="black", lw=2, zorder=1.5, gid=f"body:{b}"))
-            tip = pts.mean(axis=0)
-        if labels:
-            ax.text(tip[0] + 0.02 * L, tip[1] + 0.02 * L, b, fontsize=9, color="0.2", zorder=6,
-                    gid=f"label:{b}")
-
-    # ----- ground symbols (hatched) at every point of the fixed body
-    gcol = colour_of.get(ground)
-    for p in {key(p): p for p in attach[ground]}.values():
-        w, h = 0.09 * L, 0.035 * L
-        tri = Polygon([p, p + [-0.5 * w, -1.2 * h], p + [0.5 * w, -1.2 * h]], closed=True,
-                      facecolor=gcol or "white", edgecolor="black", lw=1.2, zorder=2.5, gid="ground")
-        ax.add_patch(tri)
-        ax.add_patch(Rectangle(p + [-0.75 * w, -1.2 * h - 0.6 * h], 1.5 * w, 0.6 * h, facecolor="none",
-                               edgecolor=gcol or "black", hatch="////", lw=0, zorder=2.5, gid="ground"))
-        ax.add_line(Line2D([p[0] - 0.75 * w, p[0] + 0.75 * w], [p[1] - 1.2 * h] * 2, color="black", lw=1.5,
-                           zorder=2.6, gid="ground"))
-    if labels and attach[ground]:
-        gp = min(attach[ground], key=lambda p: (p[1], p[0]))
-        ax.text(gp[0] + 0.06 * L, gp[1] - 0.07 * L, f"{ground} (fixed)", fontsize=8, color="0.3",
-                zorder=6, gid=f"label:{ground}")
-
-    # ----- joints
-    pins_drawn: set[tuple[float, float]] = set()
+        if b != mechanism.ground:
+            _draw_body(sketch, b, np.array(list({sketch.key(p): p for p in attach[b]}.values())),
+                       colour_of.get(b), labels)
+    _draw_ground(sketch, mechanism.ground, attach[mechanism.ground], colour_of.get(mechanism.ground), labels)
     for i, (j, p) in enumerate(zip(mechanism.joints, positions)):
-        if j.type in ("R", "slot"):
-            if j.type == "slot":
-                u = _unit2(j.axis)
-                nrm = np.array([-u[1], u[0]])
-                half, wid = 0.07 * L, 1.6 * r_pin
-                corners = [p - half * u - wid * nrm, p + half * u - wid * nrm,
-                           p + half * u + wid * nrm, p - half * u + wid * nrm]
-                ax.add_patch(Polygon(corners, closed=True, facecolor="white", edgecolor="black", lw=1.5,
-                                     zorder=3, gid="slot"))
-            k = key(p)
-            if k not in pins_drawn:
-                pins_drawn.add(k)
-                ax.add_patch(Circle(p, r_pin, facecolor="white", edgecolor="black", lw=1.5, zorder=4,
-                                    gid="pin"))
-        else:  # prismatic: a block on a guide line
-            u = _unit2(j.axis)
-            nrm = np.array([-u[1], u[0]])
-            g = 0.14 * L
-            ax.add_line(Line2D([p[0] - g * u[0], p[0] + g * u[0]], [p[1] - g * u[1], p[1] + g * u[1]],
-                               color="black", lw=1.5, zorder=2.8, gid="slider"))
-            a, c = 0.05 * L, 0.03 * L
-            block = [p - a * u - c * nrm, p + a * u - c * nrm, p + a * u + c * nrm, p - a * u + c * nrm]
-            ax.add_patch(Polygon(block, closed=True, facecolor="white", edgecolor="black", lw=1.5,
-                                 zorder=3, gid="slider"))
+        JOINT_SYMBOLS[j.type](sketch, j, p)
         if labels and j.name:
+            L = sketch.L
             ax.text(p[0] - 0.03 * L, p[1] + 0.03 * L, j.name, fontsize=8, color="tab:blue",
                     ha="right", zorder=6, gid=f"label:joint:{i}")
-
-    # ----- legend for the highlighted groups
     if groups:
-        handles = [Rectangle((0, 0), 1, 1, facecolor=HIGHLIGHT_COLOURS[k % len(HIGHLIGHT_COLOURS)], alpha=0.6,
-                             gid=f"highlight:{k + 1}") for k in range(len(groups))]
-        names = [", ".join(g) for g in groups]
-        ax.legend(handles, names, loc="upper center", bbox_to_anchor=(0.5, 0.0), fontsize=8,
-                  title="highlighted", title_fontsize=8, frameon=False)
-
-    pad = 0.15 * L
+        _draw_legend(ax, groups)
+    pad = 0.15 * sketch.L
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_aspect("equal")
@@ -333,3 +239,147 @@ def draw_planar_mechanism(mechanism: Mechanism, ax: Any = None, *,
     if mechanism.name:
         ax.set_title(mechanism.name, fontsize=10)
     return ax
+
+
+def _highlight_colours(mechanism: Mechanism, highlight: Sequence[Sequence[str]] | None
+                       ) -> tuple[list[list[str]], dict[str, str]]:
+    """The highlighted groups and the colour of every highlighted body (the first group naming it wins)."""
+    groups = [list(g) for g in (highlight or [])]
+    colour_of: dict[str, str] = {}
+    for k, g in enumerate(groups):
+        for b in g:
+            if b not in mechanism.bodies:
+                raise MechanismError(f"highlight group {k + 1} names {b!r}, which is not a body of the mechanism")
+            colour_of.setdefault(b, HIGHLIGHT_COLOURS[k % len(HIGHLIGHT_COLOURS)])
+    return groups, colour_of
+
+
+@dataclass
+class _Sketch:
+    """What every drawing step needs: the axes, the drawing's size ``L``, its centre, the pins drawn so far."""
+
+    ax: Any
+    L: float
+    centre: np.ndarray
+    pins: set[tuple[float, float]] = field(default_factory=set)
+
+    @property
+    def r_pin(self) -> float:
+        return 0.018 * self.L
+
+    def key(self, p: np.ndarray) -> tuple[float, float]:
+        """Points closer than ``1e-6 L`` get the same key (one pin, one attachment)."""
+        return (round(float(p[0]) / (1e-6 * self.L)), round(float(p[1]) / (1e-6 * self.L)))
+
+
+def _bar(sketch: _Sketch, pts: np.ndarray, colour: str | None, gid: str, body: str) -> None:
+    """A black bar through ``pts``, shaded underneath in ``colour`` if the body is highlighted."""
+    from matplotlib.lines import Line2D
+
+    sketch.ax.add_line(Line2D(pts[:, 0], pts[:, 1], color="black", lw=3, solid_capstyle="round", zorder=2,
+                              gid=f"{gid}:{body}"))
+    if colour:
+        sketch.ax.add_line(Line2D(pts[:, 0], pts[:, 1], color=colour, lw=12, alpha=0.5,
+                                  solid_capstyle="round", zorder=1, gid=f"shade:{body}"))
+
+
+def _draw_body(sketch: _Sketch, b: str, pts: np.ndarray, colour: str | None, labels: bool) -> None:
+    """A moving body: a stub (one point), a bar (two or collinear points) or a plate (convex hull)."""
+    from matplotlib.patches import Polygon
+
+    L = sketch.L
+    if len(pts) == 1:
+        away = pts[0] - sketch.centre
+        away = away / np.linalg.norm(away) if np.linalg.norm(away) > 1e-9 * L else np.array([0.0, 1.0])
+        tip = pts[0] + 0.12 * L * away
+        _bar(sketch, np.array([pts[0], tip]), colour, "stub", b)
+    elif len(pts) == 2 or _area(_hull(pts)) < 1e-6 * L * L:
+        if len(pts) > 2:        # collinear points: a bar between the two farthest apart
+            far = max(((a, c) for a in range(len(pts)) for c in range(a)),
+                      key=lambda ac: np.linalg.norm(pts[ac[0]] - pts[ac[1]]))
+            pts = pts[list(far)]
+        _bar(sketch, pts, colour, "body", b)
+        tip = pts.mean(axis=0)
+    else:
+        sketch.ax.add_patch(Polygon(_hull(pts), closed=True, facecolor=colour or "0.85",
+                                    alpha=0.6 if colour else 1.0, edgecolor="black", lw=2, zorder=1.5,
+                                    gid=f"body:{b}"))
+        tip = pts.mean(axis=0)
+    if labels:
+        sketch.ax.text(tip[0] + 0.02 * L, tip[1] + 0.02 * L, b, fontsize=9, color="0.2", zorder=6,
+                       gid=f"label:{b}")
+
+
+def _draw_ground(sketch: _Sketch, ground: str, points: list[np.ndarray], colour: str | None,
+                 labels: bool) -> None:
+    """A hatched ground symbol at every point of the fixed body, and its label."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Polygon, Rectangle
+
+    ax, L = sketch.ax, sketch.L
+    for p in {sketch.key(p): p for p in points}.values():
+        w, h = 0.09 * L, 0.035 * L
+        ax.add_patch(Polygon([p, p + [-0.5 * w, -1.2 * h], p + [0.5 * w, -1.2 * h]], closed=True,
+                             facecolor=colour or "white", edgecolor="black", lw=1.2, zorder=2.5, gid="ground"))
+        ax.add_patch(Rectangle(p + [-0.75 * w, -1.2 * h - 0.6 * h], 1.5 * w, 0.6 * h, facecolor="none",
+                               edgecolor=colour or "black", hatch="////", lw=0, zorder=2.5, gid="ground"))
+        ax.add_line(Line2D([p[0] - 0.75 * w, p[0] + 0.75 * w], [p[1] - 1.2 * h] * 2, color="black", lw=1.5,
+                           zorder=2.6, gid="ground"))
+    if labels and points:
+        gp = min(points, key=lambda p: (p[1], p[0]))
+        ax.text(gp[0] + 0.06 * L, gp[1] - 0.07 * L, f"{ground} (fixed)", fontsize=8, color="0.3",
+                zorder=6, gid=f"label:{ground}")
+
+
+def _draw_pin(sketch: _Sketch, joint: Any, p: np.ndarray) -> None:
+    """Revolute joint: a white circle at ``p``, drawn once per point."""
+    from matplotlib.patches import Circle
+
+    k = sketch.key(p)
+    if k not in sketch.pins:
+        sketch.pins.add(k)
+        sketch.ax.add_patch(Circle(p, sketch.r_pin, facecolor="white", edgecolor="black", lw=1.5, zorder=4,
+                                   gid="pin"))
+
+
+def _rectangle(sketch: _Sketch, p: np.ndarray, axis: Any, half: float, width: float, gid: str) -> None:
+    """A white rectangle centred at ``p``, ``2 half`` long along ``axis`` and ``2 width`` wide."""
+    from matplotlib.patches import Polygon
+
+    u = _unit2(axis)
+    nrm = np.array([-u[1], u[0]])
+    corners = [p - half * u - width * nrm, p + half * u - width * nrm,
+               p + half * u + width * nrm, p - half * u + width * nrm]
+    sketch.ax.add_patch(Polygon(corners, closed=True, facecolor="white", edgecolor="black", lw=1.5,
+                                zorder=3, gid=gid))
+
+
+def _draw_slot(sketch: _Sketch, joint: Any, p: np.ndarray) -> None:
+    """Pin in a slot: a slot along the joint's ``axis`` and the pin."""
+    _rectangle(sketch, p, joint.axis, 0.07 * sketch.L, 1.6 * sketch.r_pin, "slot")
+    _draw_pin(sketch, joint, p)
+
+
+def _draw_slider(sketch: _Sketch, joint: Any, p: np.ndarray) -> None:
+    """Prismatic joint: a block on a guide line along the joint's ``axis``."""
+    from matplotlib.lines import Line2D
+
+    u, g = _unit2(joint.axis), 0.14 * sketch.L
+    sketch.ax.add_line(Line2D([p[0] - g * u[0], p[0] + g * u[0]], [p[1] - g * u[1], p[1] + g * u[1]],
+                              color="black", lw=1.5, zorder=2.8, gid="slider"))
+    _rectangle(sketch, p, joint.axis, 0.05 * sketch.L, 0.03 * sketch.L, "slider")
+
+
+#: The drawn symbol of every planar joint type: ``symbol(sketch, joint, point)``.
+JOINT_SYMBOLS: dict[str, Callable[[_Sketch, Any, np.ndarray], None]] = {
+    "R": _draw_pin, "slot": _draw_slot, "P": _draw_slider}
+
+
+def _draw_legend(ax: Any, groups: list[list[str]]) -> None:
+    """One legend entry (a colour patch and the body names) per highlighted group."""
+    from matplotlib.patches import Rectangle
+
+    handles = [Rectangle((0, 0), 1, 1, facecolor=HIGHLIGHT_COLOURS[k % len(HIGHLIGHT_COLOURS)], alpha=0.6,
+                         gid=f"highlight:{k + 1}") for k in range(len(groups))]
+    ax.legend(handles, [", ".join(g) for g in groups], loc="upper center", bbox_to_anchor=(0.5, 0.0),
+              fontsize=8, title="highlighted", title_fontsize=8, frameon=False)

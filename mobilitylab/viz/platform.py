@@ -11,6 +11,7 @@ import numpy as np
 
 from mobilitylab.core.screws import ScrewAxis, linear_complex
 from mobilitylab.mechanisms.platform import check_rod_ends, wheel_suspension_geometry
+from mobilitylab.viz.renderer import set_cube_limits
 from mobilitylab.viz.screws import draw_screw
 
 
@@ -44,9 +45,7 @@ def draw_platform(base: np.ndarray, top: np.ndarray, ax: Any = None, *, screw: S
     pts = np.vstack([base, top])
     mid = pts.mean(axis=0)
     r = 0.6 * np.ptp(pts, axis=0).max()
-    ax.set_xlim(mid[0] - r, mid[0] + r)
-    ax.set_ylim(mid[1] - r, mid[1] + r)
-    ax.set_zlim(mid[2] - r, mid[2] + r)
+    set_cube_limits(ax, mid, r)
     if title:
         ax.set_title(title)
     ax.legend(loc="upper left", fontsize=8)
@@ -95,11 +94,7 @@ def draw_wheel_suspension(ax: Any = None, *, screw: bool = True) -> Any:
         draw_screw(ax_s, ax, center=hub, half_length=0.4, radius=0.06, turns=1.5)
         ends = np.array([foot - 0.45 * ax_s.direction, foot + 0.45 * ax_s.direction])
         lo, hi = np.minimum(lo, ends.min(axis=0)), np.maximum(hi, ends.max(axis=0))
-    half = 0.5 * float(np.max(hi - lo))
-    mid = 0.5 * (lo + hi)
-    ax.set_xlim(mid[0] - half, mid[0] + half)
-    ax.set_ylim(mid[1] - half, mid[1] + half)
-    ax.set_zlim(mid[2] - half, mid[2] + half)
+    set_cube_limits(ax, 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)))
     ax.set_xlabel("x (forward)")
     ax.set_ylabel("y (outboard)")
     ax.set_zlabel("z (up)")
