@@ -34,7 +34,7 @@ def test_cube_configuration_is_the_cube():
     assert np.allclose(t135["cosines"], 0) and np.allclose(t246["cosines"], 0)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(phi1_in_range, branches)
 def test_motion_closes_and_keeps_its_properties(phi1, branch):
     cfg = b.configuration(phi1, branch)
@@ -83,7 +83,7 @@ def test_ranges_of_the_book():
     assert np.isclose(min(p2), -30) and np.isclose(max(p2), 210)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(phi1_in_range, branches, st.floats(-2, 2), st.floats(-2, 2))
 def test_velocity_and_acceleration_match_finite_differences(phi1, branch, w, a):
     if abs(np.cos(b.phi2_of(phi1, branch))) < 0.3:

@@ -98,7 +98,7 @@ def test_to_mechanism_generic_7r_loop_has_f1():
     assert r["instantaneous"] == 1 and r["defect"] == 0
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(st.integers(0, 10_000))
 def test_common_perpendicular_is_perpendicular(seed):
     rng = np.random.default_rng(seed)
@@ -123,7 +123,7 @@ def test_body_plates_lie_on_the_axes():
                 assert np.linalg.norm(np.cross(x - cfg.points[k], cfg.axes[k])) < 1e-12
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(st.integers(0, 10_000))
 def test_triangle_distance_matches_sampling(seed):
     rng = np.random.default_rng(seed)

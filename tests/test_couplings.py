@@ -53,7 +53,7 @@ def test_point_A_lies_in_sigma():
         assert abs(sigma_normal(beta) @ A) < 1e-12
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25)
 @given(st.floats(0.0, 2 * np.pi), st.floats(0.0, np.radians(40)),
        st.lists(st.floats(-0.05, 0.05), min_size=3, max_size=3))
 def test_newton_from_a_perturbed_guess_finds_the_symmetric_solution(phi1, beta, noise):
@@ -128,7 +128,7 @@ def test_catalogue_entries():
 
 
 # --------------------------------------------------------------------------- Hooke
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(st.floats(-10, 10), st.floats(0.01, 1.4))
 def test_hooke_angle_relation_and_ratio(phi1, beta):
     phi2 = float(hooke_output_angle(phi1, beta))

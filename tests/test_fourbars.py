@@ -23,7 +23,7 @@ PARA = FourFourBars.parallelograms()
 PHI1 = np.radians(np.arange(-180, 180, 3))
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(st.floats(0.5, 3), st.floats(0.5, 3), st.floats(0.5, 3), st.floats(0.5, 3), st.floats(-np.pi, np.pi),
        st.sampled_from([1, 2]))
 def test_output_angle_closes_the_loop(l, r1, a, r2, phi, k):

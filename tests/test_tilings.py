@@ -169,7 +169,7 @@ def test_folded_patch_consistent_and_congruent(mode):
     assert np.allclose(flat[..., :2], T.flat_patch(Q, 4, 4)) and np.allclose(flat[..., 2], 0)
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=15)
 @given(seed=st.integers(0, 10_000), phi1=st.floats(0.05, 0.8))
 def test_stachel_for_random_quads(seed, phi1):
     rng = np.random.default_rng(seed)
