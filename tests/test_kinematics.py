@@ -26,7 +26,7 @@ from mobilitylab.core.kinematics import (
     skew,
     transform_point,
 )
-from mobilitylab.core.model import planar_revolute_twist, revolute_twist
+from mobilitylab.core.screws import planar_revolute_twist, twist_from_line
 
 finite = st.floats(-3, 3, allow_nan=False, allow_infinity=False)
 vec3 = st.tuples(finite, finite, finite).map(np.array)
@@ -107,7 +107,7 @@ def test_exp_twist_pure_translation_and_pitch():
 
 def test_revolute_twist_fixes_its_axis_points():
     p, u = np.array([1.0, -2.0, 0.5]), np.array([0.0, 0.6, 0.8])
-    T = exp_twist(revolute_twist(p, u), 1.1)
+    T = exp_twist(twist_from_line(p, u), 1.1)
     for point in (p, p + 3 * u):
         assert np.allclose(transform_point(T, point), point)
 
@@ -184,7 +184,7 @@ def test_spherical_exponential_is_a_rotation():
 
 
 def test_product_of_exponentials_two_link_arm():
-    S = [revolute_twist([0, 0, 0], [0, 0, 1]), revolute_twist([1, 0, 0], [0, 0, 1])]
+    S = [twist_from_line([0, 0, 0], [0, 0, 1]), twist_from_line([1, 0, 0], [0, 0, 1])]
     for q1, q2 in [(0.3, -0.4), (1.0, 2.0)]:
         T = product_of_exponentials(S, [q1, q2])
         tip = transform_point(T, [2.0, 0, 0])

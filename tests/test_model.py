@@ -6,13 +6,8 @@ import numpy as np
 import pytest
 
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.core.model import (
-    Joint,
-    Mechanism,
-    constraint_wrench,
-    revolute_twist,
-    twists_reciprocal_to,
-)
+from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.core.screws import twist_from_line, twists_reciprocal_to, wrench_from_line
 
 
 def R(a, b, point=None, axis=None, **kw):
@@ -37,7 +32,7 @@ def test_topology_names(loops, topology):
 
 
 def test_revolute_twist_moves_points_about_axis():
-    t = revolute_twist([1.0, 2.0, 0.0], [0, 0, 1])
+    t = twist_from_line([1.0, 2.0, 0.0], [0, 0, 1])
     w, v = t[:3], t[3:]
     for p in ([1.0, 2.0, 5.0], [3.0, 2.0, 0.0]):
         vel = v + np.cross(w, p)
@@ -53,7 +48,7 @@ def test_helical_twist_has_pitch():
 
 def test_reciprocal_twists_of_lines():
     rng = np.random.default_rng(3)
-    W = np.array([constraint_wrench(rng.normal(size=3), rng.normal(size=3)) for _ in range(4)])
+    W = np.array([wrench_from_line(rng.normal(size=3), rng.normal(size=3)) for _ in range(4)])
     T = twists_reciprocal_to(W)
     assert T.shape == (2, 6)
     recip = T[:, :3] @ W[:, 3:].T + T[:, 3:] @ W[:, :3].T

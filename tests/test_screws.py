@@ -7,14 +7,9 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.core.model import (
-    constraint_wrench,
-    revolute_twist,
-    twists_reciprocal_to,
-)
+from mobilitylab.core.kinematics import adjoint
 from mobilitylab.core.screws import (
     ScrewAxis,
-    adjoint,
     complex_axis,
     helix_points,
     linear_complex,
@@ -23,6 +18,7 @@ from mobilitylab.core.screws import (
     reciprocal_product,
     screw_axis_from_twist,
     twist_from_line,
+    twists_reciprocal_to,
     wrench_from_line,
 )
 from mobilitylab.mechanisms.catalogue import build
@@ -40,9 +36,10 @@ def test_line_coordinates_match_model_conventions():
     rng = np.random.default_rng(1)
     for _ in range(5):
         r, u = rng.normal(size=3), rng.normal(size=3)
-        assert np.allclose(plucker_from_point_direction(r, u), revolute_twist(r, u))
-        assert np.allclose(wrench_from_line(r, u), constraint_wrench(r, u))
-        assert np.allclose(twist_from_line(r, u), revolute_twist(r, u))
+        n = u / np.linalg.norm(u)
+        assert np.allclose(plucker_from_point_direction(r, u), np.concatenate([n, np.cross(r, n)]))
+        assert np.allclose(wrench_from_line(r, u), plucker_from_point_direction(r, u))
+        assert np.allclose(twist_from_line(r, u), plucker_from_point_direction(r, u))
 
 
 def test_point_direction_round_trip():
@@ -87,7 +84,9 @@ def test_reciprocal_product_invariant_under_rigid_motion(r1, u1, r2, u2, rotvec,
     rv = np.asarray(rotvec, float)
     R = Rotation.from_rotvec(angle * rv / np.linalg.norm(rv)).as_matrix() if np.linalg.norm(rv) > 1e-6 \
         else np.eye(3)
-    T = adjoint(R, shift)
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = R, shift
+    T = adjoint(pose)
     before = reciprocal_product(s1, s2)
     after = reciprocal_product(T @ s1, T @ s2)
     assert np.isclose(before, after, atol=1e-8 * (1 + abs(before))), (before, after)
@@ -143,7 +142,7 @@ def test_five_generic_lines_give_one_complex():
         velocity = t[3:] + np.cross(t[:3], r)
         assert abs(velocity @ n) < 1e-12 * np.linalg.norm(n) * (1 + np.linalg.norm(r))
     # and the same as the joint twist of the model
-    basis = twists_reciprocal_to(np.array([constraint_wrench(r, n) for r, n in lines]))
+    basis = twists_reciprocal_to(np.array([wrench_from_line(r, n) for r, n in lines]))
     assert basis.shape == (1, 6)
     assert np.isclose(abs(basis[0] @ t), 1.0)
     u, p = complex_axis(lc.a, lc.b)
@@ -184,7 +183,7 @@ def test_lines_meeting_two_skew_lines_have_defect_one():
     assert (lc.rank, lc.defect, lc.freedom) == (4, 1, 2)
     # the rotations about the two lines are the solutions
     for r, u in (A, B):
-        t = revolute_twist(r, u)
+        t = twist_from_line(r, u)
         assert np.linalg.norm(t - lc.solutions.T @ (lc.solutions @ t)) < 1e-9
 
 

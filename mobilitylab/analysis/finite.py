@@ -206,7 +206,8 @@ from mobilitylab.analysis.instantaneous import (
     scale_vector,
 )
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.core.kinematics import group, transform_direction, transform_point
+from mobilitylab.core.joints import joint_type, moved_geometry
+from mobilitylab.core.kinematics import group
 from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
 from mobilitylab.core.model import Mechanism, with_geometry
 
@@ -278,7 +279,8 @@ class LoopModel:
         if not mechanism.has_geometry:
             missing = [p.label for p in mechanism.pairs if p.twists is None]
             raise MechanismError(f"finite mobility needs the geometry of every joint; {missing[0]} has none")
-        lines = [p.label for p in mechanism.pairs if mechanism.joints[p.index].type == "lines"]
+        lines = [p.label for p in mechanism.pairs
+                 if not joint_type(mechanism.motion, mechanism.joints[p.index].type).finite]
         if lines:
             raise MechanismError(f"{lines[0]}: finite motion is not defined for 'lines' (point contact) joints: "
                                  f"it depends on the contact surfaces, which the mechanism does not give")
@@ -461,8 +463,8 @@ class LoopModel:
 
         A joint's geometry moves with its first body ``a``; for ``U`` joints the
         second axis, for ``slot`` joints the slot direction and for ``twists``
-        joints every later row move with the chain of the earlier rows (see the
-        module notes).  For a joint shared by more than two bodies the pair
+        joints every later row move with the chain of the earlier rows, as its
+        registry entry says (:func:`mobilitylab.core.joints.moved_geometry`).  For a joint shared by more than two bodies the pair
         with its first listed body is used.
         """
         q = np.asarray(q, float)
@@ -482,21 +484,7 @@ class LoopModel:
             inner = [g.identity()]
             for t in range(S.shape[0] - 1):
                 inner.append(inner[-1] @ g.exp(S[t], float(q[c0 + t])))
-            pt = (lambda p, M=Ta: transform_point(M, p, motion, mech.center).tolist())
-            dr = (lambda d, M=Ta: transform_direction(M, d, motion).tolist())
-            geo: dict[str, Any] = {}
-            if joint.point is not None:
-                geo["point"] = pt(joint.point)
-            if joint.type == "twists":
-                geo["twists"] = [(g.adjoint(Ta @ inner[t]) @ S[t]).tolist() for t in range(S.shape[0])]
-            elif joint.type == "U":
-                geo["axes"] = [dr(joint.axes[0]), dr(joint.axes[1], Ta @ inner[1])]
-            elif joint.type == "slot":
-                geo["axis"] = dr(joint.axis, Ta @ inner[1])
-            elif joint.axis is not None:
-                geo["axis"] = dr(joint.axis)
-            if joint.normal is not None:
-                geo["normal"] = dr(joint.normal)
+            geo = moved_geometry(joint, motion, [Ta @ M for M in inner], mech.center)
             new.append(with_geometry(joint, **geo))
         return Mechanism(new, motion=motion, ground=mech.ground, name=mech.name, center=mech.center,
                          bodies=mech.bodies)
@@ -821,7 +809,7 @@ class FiniteResult:
 
 
 def _has_lines(mechanism: Mechanism) -> bool:
-    return any(j.type == "lines" for j in mechanism.joints)
+    return any(not joint_type(mechanism.motion, j.type).finite for j in mechanism.joints)
 
 
 def _verdict(finite: int, F: int, ranks: Sequence[int], r0: int) -> str:

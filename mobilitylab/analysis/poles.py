@@ -57,7 +57,8 @@ from typing import Sequence
 import numpy as np
 
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.core.model import Mechanism, joint_label
+from mobilitylab.core.joints import joint_type
+from mobilitylab.core.model import Mechanism
 
 DEFAULT_TOL = 1e-9
 """Tolerance for coincident points, equal lines and collinear triples (scaled, normalised coordinates)."""
@@ -210,20 +211,11 @@ def joint_poles(mechanism: Mechanism) -> dict[frozenset, Pole]:
     if mechanism.motion != "planar":
         raise MechanismError(f"instant centres need a planar mechanism, this one is {mechanism.motion}")
     out: dict[frozenset, Pole] = {}
-    for idx, j in enumerate(mechanism.joints):
-        label = joint_label(j, idx)
-        h = None
-        source = ""
-        if j.type == "R" and j.point is not None:
-            h, source = np.array([float(j.point[0]), float(j.point[1]), 1.0]), "joint"
-        elif j.type == "P" and j.axis is not None:
-            u = np.asarray(j.axis, float)
-            u = u / np.linalg.norm(u)
-            h, source = np.array([-u[1], u[0], 0.0]), "prismatic"
-        elif j.type == "twists" and j.twists is not None and len(j.twists) == 1:
-            h, source = pole_of_twist(j.twists[0]), "twist"
-        if h is None:
-            continue
+    for pair in mechanism.pairs:
+        j = mechanism.joints[pair.index]
+        if pair.twists is None or pair.f != 1 or pair.a != j.bodies[0] or pair.b != j.bodies[1]:
+            continue        # no geometry, more than one freedom, or a later pair of a shared pin
+        h, source, label = pole_of_twist(pair.twists[0]), joint_type("planar", j.type).pole, pair.label
         for a, b in combinations(j.bodies, 2):
             out[frozenset((a, b))] = Pole((a, b), h, source, joint=label)
     return out

@@ -35,10 +35,11 @@ from typing import Any
 import numpy as np
 
 from mobilitylab.core.errors import MechanismFileError
-from mobilitylab.core.model import _GEOMETRY_FIELDS, Joint, Mechanism, joint_label
+from mobilitylab.core.joints import GEOMETRY_FIELDS
+from mobilitylab.core.model import Joint, Mechanism, joint_label
 
 TOP_KEYS = ("name", "motion", "ground", "center", "joints", "description")
-JOINT_KEYS = ("name", "type", "bodies", *_GEOMETRY_FIELDS)
+JOINT_KEYS = ("name", "type", "bodies", *GEOMETRY_FIELDS)
 
 
 def mechanism_from_dict(data: Any) -> Mechanism:
@@ -72,7 +73,7 @@ def mechanism_from_dict(data: Any) -> Mechanism:
         bodies = item["bodies"]
         if not isinstance(bodies, list) or not all(isinstance(b, str) for b in bodies):
             raise MechanismFileError(f"{where}: field 'bodies' must be a list of body names (strings)")
-        geometry = {k: item[k] for k in _GEOMETRY_FIELDS if k in item}
+        geometry = {k: item[k] for k in GEOMETRY_FIELDS if k in item}
         if "pitch" in geometry and (isinstance(geometry["pitch"], bool)
                                     or not isinstance(geometry["pitch"], (int, float))):
             raise MechanismFileError(f"{where}: field 'pitch' must be a number")

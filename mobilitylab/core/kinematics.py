@@ -33,8 +33,8 @@ A quarter turn about the ``z`` axis through the point ``(1, 0, 0)`` carries
 the origin to ``(1, -1, 0)``:
 
 >>> import numpy as np
->>> from mobilitylab.core.model import revolute_twist
->>> T = exp_twist(revolute_twist([1, 0, 0], [0, 0, 1]), np.pi / 2)
+>>> from mobilitylab.core.screws import twist_from_line
+>>> T = exp_twist(twist_from_line([1, 0, 0], [0, 0, 1]), np.pi / 2)
 >>> np.round(T @ [0, 0, 0, 1], 12) + 0.0
 array([ 1., -1.,  0.,  1.])
 """
@@ -255,7 +255,7 @@ def exp_twist_planar(twist: Sequence[float], theta: float = 1.0) -> np.ndarray:
     ``w = 0`` gives the translation ``theta (vx, vy)``; otherwise a turn through
     ``w theta`` about the pole ``(-vy, vx) / w`` (the point of zero velocity).
 
-    >>> from mobilitylab.core.model import planar_revolute_twist
+    >>> from mobilitylab.core.screws import planar_revolute_twist
     >>> T = exp_twist_planar(planar_revolute_twist([1, 0]), np.pi / 2)
     >>> np.round(T @ [0, 0, 1], 12) + 0.0
     array([ 1., -1.,  1.])
@@ -422,7 +422,7 @@ def product_of_exponentials(twists: Sequence[Sequence[float]], angles: Sequence[
     --------
     A planar two-link arm with unit links, both joints at a quarter turn:
 
-    >>> from mobilitylab.core.model import planar_revolute_twist
+    >>> from mobilitylab.core.screws import planar_revolute_twist
     >>> S = [planar_revolute_twist([0, 0]), planar_revolute_twist([1, 0])]
     >>> T = product_of_exponentials(S, [np.pi / 2, np.pi / 2], motion="planar")
     >>> np.round(T @ [2, 0, 1], 12) + 0.0
@@ -447,8 +447,8 @@ def pose_from_twists(twists: Sequence[Sequence[float]], angles: Sequence[float],
     the length of the twists (6: spatial; 3 needs ``motion``, since planar and
     spherical twists both have 3 coordinates).
 
-    >>> from mobilitylab.core.model import revolute_twist
-    >>> T = pose_from_twists([revolute_twist([0, 0, 0], [0, 0, 1])], [np.pi])
+    >>> from mobilitylab.core.screws import twist_from_line
+    >>> T = pose_from_twists([twist_from_line([0, 0, 0], [0, 0, 1])], [np.pi])
     >>> np.round(T[:3, :3], 12) + 0.0
     array([[-1.,  0.,  0.],
            [ 0., -1.,  0.],

@@ -39,6 +39,26 @@ def numerical_rank(M: np.ndarray, rtol: float = DEFAULT_RTOL) -> int:
     return int(np.sum(s > rtol * s[0]))
 
 
+def rank_and_null_space(M: np.ndarray, rtol: float = DEFAULT_RTOL) -> tuple[int, np.ndarray, np.ndarray]:
+    """Rank (as :func:`numerical_rank`), an orthonormal basis (rows) of the null space, and the singular values.
+
+    >>> rank, null, s = rank_and_null_space(np.array([[1.0, 0.0, 0.0], [2.0, 0.0, 1e-13]]))
+    >>> rank, null.shape, bool(np.allclose(null @ [1.0, 0.0, 0.0], 0))
+    (1, (2, 3), True)
+    """
+    M = np.atleast_2d(np.asarray(M, float))
+    _, s, vt = np.linalg.svd(M)
+    rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
+    return rank, vt[rank:].copy(), s
+
+
+def null_space(M: np.ndarray, rtol: float = DEFAULT_RTOL) -> np.ndarray:
+    """Orthonormal basis (rows) of the null space of ``M`` (the rank decided as by :func:`numerical_rank`).
+
+    >>> null_space(np.array([[1.0, 1.0]])).round(6).tolist() in ([[-0.707107, 0.707107]], [[0.707107, -0.707107]])
+    True
+    """
+    return rank_and_null_space(M, rtol)[1]
 
 
 def unit(v: np.ndarray) -> np.ndarray:

@@ -23,7 +23,8 @@ the velocity of the body point at ``r`` is ``v + w x r``.  A revolute joint
 with unit axis ``u`` through the point ``r`` therefore has the twist
 ``(u, r x u)``, the Plücker coordinates of its axis (Sect. 4.2.1 of the book).
 
-Joint types and their freedom ``f`` (:data:`JOINT_TYPES`):
+Joint types and their freedom ``f`` (:data:`JOINT_TYPES`, read from the registry
+:data:`mobilitylab.core.joints.JOINTS`, which also holds their fields and twists):
 
 * spatial: ``R`` (1), ``P`` (1), ``H`` helical with ``pitch`` (1), ``C`` (2),
   ``U`` (2), ``S`` (3), ``E`` planar contact (3), ``lines`` (``6 - k`` for
@@ -51,58 +52,16 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from mobilitylab.core.checks import check_list, check_number, check_unit, check_vector
+from mobilitylab.core.checks import check_vector
 from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.joints import GEOMETRY_FIELDS, JOINTS, MOTIONS, descriptions, joint_type, names
 
-MOTIONS: dict[str, int] = {"spatial": 6, "planar": 3, "spherical": 3}
-"""Motion types and the number of freedoms ``D`` of one unconstrained body."""
+JOINT_TYPES: dict[str, dict[str, int | str]] = {
+    motion: {kind: JOINTS[(motion, kind)].freedom_text for kind in names(motion)} for motion in MOTIONS}
+"""Joint types allowed for each motion type, with their freedom ``f`` (read from :data:`~mobilitylab.core.joints.JOINTS`)."""
 
-JOINT_TYPES: dict[str, dict[str, Any]] = {
-    "spatial": {
-        "R": 1, "P": 1, "H": 1, "C": 2, "U": 2, "S": 3, "E": 3,
-        "lines": "6 - number of lines", "twists": "number of twists",
-    },
-    "planar": {"R": 1, "P": 1, "slot": 2, "twists": "number of twists"},
-    "spherical": {"R": 1, "twists": "number of twists"},
-}
-"""Joint types allowed for each motion type, with their freedom ``f``."""
-
-JOINT_DESCRIPTIONS: dict[str, str] = {
-    "R": "revolute (hinge) about an axis",
-    "P": "prismatic (slider) along a direction",
-    "H": "helical (screw) about an axis with a pitch",
-    "C": "cylindrical: turns about and slides along one axis",
-    "U": "universal (Hooke's) joint: two intersecting axes",
-    "S": "spherical (ball) joint about a point",
-    "E": "planar contact: slides on a plane and turns about its normal",
-    "lines": "point contacts or two-ball rods: one constraint line each",
-    "twists": "general joint given by a basis of its freedom twists",
-    "slot": "planar pin in a slot: turns about the pin and slides along the slot",
-}
-"""One-line description of each joint type."""
-
-# The geometry fields each joint type needs (per motion), in the order checked.
-_REQUIRED: dict[tuple[str, str], tuple[str, ...]] = {
-    ("spatial", "R"): ("point", "axis"),
-    ("spatial", "P"): ("axis",),
-    ("spatial", "H"): ("point", "axis", "pitch"),
-    ("spatial", "C"): ("point", "axis"),
-    ("spatial", "U"): ("point", "axes"),
-    ("spatial", "S"): ("point",),
-    ("spatial", "E"): ("normal",),
-    ("spatial", "lines"): ("lines",),
-    ("spatial", "twists"): ("twists",),
-    ("planar", "R"): ("point",),
-    ("planar", "P"): ("axis",),
-    ("planar", "slot"): ("point", "axis"),
-    ("planar", "twists"): ("twists",),
-    ("spherical", "R"): ("axis",),
-    ("spherical", "twists"): ("twists",),
-}
-_GEOMETRY_FIELDS = ("point", "axis", "pitch", "axes", "normal", "lines", "twists")
-_COUNT_FIELDS = {"lines", "twists"}  # these also fix f, so they are never optional
-
-_PARALLEL_TOL = 1e-9
+JOINT_DESCRIPTIONS: dict[str, str] = descriptions()
+"""One-line description of each joint type (read from :data:`~mobilitylab.core.joints.JOINTS`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,7 +71,8 @@ class Joint:
     Parameters
     ----------
     type
-        Joint type, a key of :data:`JOINT_TYPES` for the mechanism's motion.
+        Joint type, a key of :data:`JOINT_TYPES` for the mechanism's motion
+        (an entry of the registry :data:`mobilitylab.core.joints.JOINTS`).
     bodies
         Names of the joined bodies.  More than two bodies means one shaft or pin
         shared by all of them; it counts as ``len(bodies) - 1`` joints.
@@ -142,7 +102,7 @@ class Joint:
 
     def geometry(self) -> dict[str, Any]:
         """The geometry fields that are set, as a dict."""
-        return {k: getattr(self, k) for k in _GEOMETRY_FIELDS if getattr(self, k) is not None}
+        return {k: getattr(self, k) for k in GEOMETRY_FIELDS if getattr(self, k) is not None}
 
 
 @dataclass(frozen=True)
@@ -181,185 +141,6 @@ def joint_label(joint: Joint, index: int) -> str:
     'joint #3'
     """
     return f"joint {joint.name!r} (#{index + 1})" if joint.name else f"joint #{index + 1}"
-
-
-
-
-
-
-
-
-
-
-def revolute_twist(point: Sequence[float], axis: Sequence[float]) -> np.ndarray:
-    """Unit twist ``(u, r x u)`` of a rotation about the line through ``point`` along ``axis``.
-
-    >>> revolute_twist([1, 0, 0], [0, 0, 1])
-    array([ 0.,  0.,  1.,  0., -1.,  0.])
-    """
-    u = np.asarray(axis, float)
-    u = u / np.linalg.norm(u)
-    return np.concatenate([u, np.cross(np.asarray(point, float), u)])
-
-
-def planar_revolute_twist(point: Sequence[float]) -> np.ndarray:
-    """Planar twist ``(1, y, -x)`` of a unit rotation about the point ``(x, y)``.
-
-    >>> planar_revolute_twist([2.0, 1.0])
-    array([ 1.,  1., -2.])
-    """
-    x, y = (float(c) for c in point)
-    return np.array([1.0, y, -x])
-
-
-def constraint_wrench(point: Sequence[float], direction: Sequence[float]) -> np.ndarray:
-    """Unit wrench ``(n, r x n)`` (force, moment about the origin) along a constraint line."""
-    n = np.asarray(direction, float)
-    n = n / np.linalg.norm(n)
-    return np.concatenate([n, np.cross(np.asarray(point, float), n)])
-
-
-def twists_reciprocal_to(wrenches: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Basis (rows) of the twists ``t = (w, v)`` with ``w . m + v . f = 0`` for every wrench ``(f, m)``.
-
-    The number of rows is ``6 - rank(wrenches)``: this is how the book's
-    five-point-contact joint gets ``f = 1 + d`` (Sect. 4.2.1).
-
-    >>> w = np.array([constraint_wrench([0, 0, 0], [1, 0, 0])])
-    >>> twists_reciprocal_to(w).shape
-    (5, 6)
-    """
-    W = np.atleast_2d(np.asarray(wrenches, float))
-    # reciprocal product as a plain dot product with (m, f)
-    M = np.hstack([W[:, 3:], W[:, :3]])
-    _, s, vt = np.linalg.svd(M)
-    smax = s[0] if s.size else 0.0
-    rank = int(np.sum(s > tol * max(smax, 1.0)))
-    return vt[rank:].copy()
-
-
-def _twist_basis(joint: Joint, motion: str, center: np.ndarray, where: str) -> np.ndarray | None:
-    """Validate the geometry of ``joint`` and return its freedom twists (rows)."""
-    D = MOTIONS[motion]
-    kind = joint.type
-    given = joint.geometry()
-    required = _REQUIRED[(motion, kind)]
-    if not given and kind not in _COUNT_FIELDS:
-        return None
-    for key in given:
-        if key not in required and not (motion == "spherical" and key == "point"):
-            raise MechanismError(f"{where}: field {key!r} is not used by a {motion} {kind!r} joint "
-                                 f"(it takes {', '.join(map(repr, required))})")
-    for key in required:
-        if key not in given:
-            raise MechanismError(f"{where}: missing field {key!r} (a {motion} {kind!r} joint needs "
-                                 f"{', '.join(map(repr, required))})")
-    if motion == "spatial":
-        if kind in ("R", "H", "C"):
-            p = check_vector(joint.point, 3, where, "point")
-            u = check_unit(joint.axis, 3, where, "axis")
-            t = revolute_twist(p, u)
-            if kind == "H":
-                t[3:] += check_number(joint.pitch, where, "pitch") * u
-                return t[None, :]
-            if kind == "C":
-                return np.vstack([t, np.concatenate([np.zeros(3), u])])
-            return t[None, :]
-        if kind == "P":
-            u = check_unit(joint.axis, 3, where, "axis")
-            return np.concatenate([np.zeros(3), u])[None, :]
-        if kind == "U":
-            p = check_vector(joint.point, 3, where, "point")
-            axes = check_list(joint.axes, where, "axes")
-            if len(axes) != 2:
-                raise MechanismError(f"{where}: field 'axes' must hold exactly 2 axes, got {len(axes)}")
-            u1 = check_unit(axes[0], 3, where, "axes[0]")
-            u2 = check_unit(axes[1], 3, where, "axes[1]")
-            if np.linalg.norm(np.cross(u1, u2)) < _PARALLEL_TOL:
-                raise MechanismError(f"{where}: the two 'axes' of a universal joint must not be parallel")
-            return np.vstack([revolute_twist(p, u1), revolute_twist(p, u2)])
-        if kind == "S":
-            p = check_vector(joint.point, 3, where, "point")
-            return np.vstack([revolute_twist(p, e) for e in np.eye(3)])
-        if kind == "E":
-            n = check_unit(joint.normal, 3, where, "normal")
-            # two directions in the contact plane
-            helper = np.eye(3)[int(np.argmin(np.abs(n)))]
-            e1 = np.cross(n, helper)
-            e1 /= np.linalg.norm(e1)
-            e2 = np.cross(n, e1)
-            rows = [np.concatenate([n, np.zeros(3)]),
-                    np.concatenate([np.zeros(3), e1]), np.concatenate([np.zeros(3), e2])]
-            return np.vstack(rows)
-        if kind == "lines":
-            wrenches = [constraint_wrench(*_line(item, k, where)) for k, item in
-                        enumerate(check_list(joint.lines, where, "lines"))]
-            return twists_reciprocal_to(np.array(wrenches))
-    elif motion == "planar":
-        if kind == "R":
-            return planar_revolute_twist(check_vector(joint.point, 2, where, "point"))[None, :]
-        if kind in ("P", "slot"):
-            u = check_unit(joint.axis, 2, where, "axis")
-            slide = np.array([0.0, u[0], u[1]])
-            if kind == "P":
-                return slide[None, :]
-            return np.vstack([planar_revolute_twist(check_vector(joint.point, 2, where, "point")), slide])
-    elif motion == "spherical":
-        if kind == "R":
-            u = check_unit(joint.axis, 3, where, "axis")
-            if joint.point is not None:
-                p = check_vector(joint.point, 3, where, "point")
-                off = np.linalg.norm(np.cross(p - center, u))
-                if off > 1e-9 * max(1.0, float(np.linalg.norm(p - center))):
-                    raise MechanismError(f"{where}: the axis of a spherical R joint must pass through the "
-                                         f"centre {center.tolist()} (field 'point' is {off:.3g} off it)")
-            return u[None, :]
-    if kind == "twists":
-        rows = [check_vector(t, D, where, f"twists[{k}]") for k, t in
-                enumerate(check_list(joint.twists, where, "twists"))]
-        T = np.array(rows)
-        if len(rows) > D:
-            raise MechanismError(f"{where}: field 'twists' holds {len(rows)} twists, at most {D} are possible")
-        s = np.linalg.svd(T, compute_uv=False)
-        if np.sum(s > 1e-9 * s[0]) < len(rows):
-            raise MechanismError(f"{where}: field 'twists' holds linearly dependent twists; "
-                                 f"give a basis of the joint's freedoms")
-        return T
-    raise AssertionError((motion, kind))  # pragma: no cover - guarded by validation
-
-
-def _line(item: Any, k: int, where: str) -> tuple[np.ndarray, np.ndarray]:
-    name = f"lines[{k}]"
-    if isinstance(item, dict):
-        unknown = set(item) - {"point", "direction"}
-        if unknown:
-            raise MechanismError(f"{where}: field {name!r} has unknown key {sorted(unknown)[0]!r} "
-                                 f"(a line has 'point' and 'direction')")
-        for key in ("point", "direction"):
-            if key not in item:
-                raise MechanismError(f"{where}: field {name!r} is missing {key!r}")
-        point, direction = item["point"], item["direction"]
-    elif isinstance(item, (list, tuple)) and len(item) == 2:
-        point, direction = item
-    else:
-        raise MechanismError(f"{where}: field {name!r} must be {{'point': [...], 'direction': [...]}}")
-    return check_vector(point, 3, where, f"{name}.point"), check_unit(direction, 3, where, f"{name}.direction")
-
-
-def _nominal_freedom(joint: Joint, motion: str, where: str) -> int:
-    D = MOTIONS[motion]
-    spec = JOINT_TYPES[motion][joint.type]
-    if isinstance(spec, int):
-        return spec
-    if joint.type == "lines":
-        k = len(check_list(joint.lines, where, "lines"))
-        if k > 6:
-            raise MechanismError(f"{where}: field 'lines' holds {k} lines, at most 6 are possible")
-        return 6 - k
-    k = len(check_list(joint.twists, where, "twists"))
-    if k > D:
-        raise MechanismError(f"{where}: field 'twists' holds {k} twists, at most {D} are possible")
-    return k
 
 
 class Mechanism:
@@ -431,10 +212,7 @@ class Mechanism:
             where = joint_label(joint, i)
             if not isinstance(joint, Joint):
                 raise MechanismError(f"{where}: not a Joint")
-            if joint.type not in JOINT_TYPES[motion]:
-                allowed = ", ".join(map(repr, JOINT_TYPES[motion]))
-                raise MechanismError(f"{where}: unknown joint type {joint.type!r} for a {motion} mechanism "
-                                     f"(field 'type' must be one of {allowed})")
+            spec = joint_type(motion, joint.type, where)
             if len(joint.bodies) < 2:
                 raise MechanismError(f"{where}: field 'bodies' must name at least two bodies")
             for b in joint.bodies:
@@ -443,8 +221,8 @@ class Mechanism:
             if len(set(joint.bodies)) != len(joint.bodies):
                 dup = next(b for b in joint.bodies if joint.bodies.count(b) > 1)
                 raise MechanismError(f"{where}: field 'bodies' names body {dup!r} twice")
-            f = _nominal_freedom(joint, motion, where)
-            twists = _twist_basis(joint, motion, self.center, where)
+            f = spec.nominal_freedom(joint, where)
+            twists = spec.twist_basis(joint, where, self.center)
             geometry_flags.append(twists is not None)
             for b in joint.bodies:
                 if b not in seen:

@@ -62,14 +62,10 @@ import numpy as np
 
 from mobilitylab.core.checks import check_screw, check_vector3
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.core.linalg import DEFAULT_RTOL
+from mobilitylab.core.linalg import DEFAULT_RTOL, null_space, rank_and_null_space
 
 TRANSLATION_ATOL = 1e-12
 """A twist with ``|omega| <= TRANSLATION_ATOL * |v|`` is treated as a pure translation."""
-
-
-
-
 
 
 def plucker_from_point_direction(point: Sequence[float], direction: Sequence[float]) -> np.ndarray:
@@ -141,12 +137,37 @@ def twist_from_line(point: Sequence[float], direction: Sequence[float], pitch: f
 
 
 def wrench_from_line(point: Sequence[float], direction: Sequence[float], magnitude: float = 1.0) -> np.ndarray:
-    """Wrench ``magnitude * (n, r x n)`` of a force along a line (same as :func:`mobilitylab.core.model.constraint_wrench`).
+    """Wrench ``magnitude * (n, r x n)`` of a force along a line (a constraint line of a contact or a rod).
 
     >>> wrench_from_line([0, 0, 1], [1, 0, 0])
     array([1., 0., 0., 0., 1., 0.])
     """
     return magnitude * plucker_from_point_direction(point, direction)
+
+
+def planar_revolute_twist(point: Sequence[float]) -> np.ndarray:
+    """Planar twist ``(1, y, -x)`` of a unit rotation about the point ``(x, y)``.
+
+    >>> planar_revolute_twist([2.0, 1.0])
+    array([ 1.,  1., -2.])
+    """
+    x, y = (float(c) for c in point)
+    return np.array([1.0, y, -x])
+
+
+def twists_reciprocal_to(wrenches: np.ndarray, rtol: float = DEFAULT_RTOL) -> np.ndarray:
+    """Basis (rows) of the twists ``t = (w, v)`` with ``w . m + v . f = 0`` for every wrench ``(f, m)``.
+
+    The number of rows is ``6 - rank(wrenches)``: this is how the book's
+    five-point-contact joint gets ``f = 1 + d`` (Sect. 4.2.1).
+
+    >>> w = np.array([wrench_from_line([0, 0, 0], [1, 0, 0])])
+    >>> twists_reciprocal_to(w).shape
+    (5, 6)
+    """
+    W = np.atleast_2d(np.asarray(wrenches, float))
+    # reciprocal product as a plain dot product with (m, f)
+    return null_space(np.hstack([W[:, 3:], W[:, :3]]), rtol)
 
 
 @dataclass(frozen=True)
@@ -212,26 +233,6 @@ def complex_axis(a: Sequence[float], b: Sequence[float]) -> tuple[np.ndarray, fl
     if aa == 0:
         raise MechanismError("a = 0: the complex (0; b) has no finite axis (a pure translation)")
     return np.cross(a, b) / aa + 0.0, float(a @ b) / aa
-
-
-def adjoint(R: np.ndarray, p: Sequence[float]) -> np.ndarray:
-    """6 x 6 matrix that moves a screw (twist, wrench or line) by the rigid motion ``x -> R x + p``.
-
-    In our ordering (direction part first) twists and wrenches transform alike:
-    ``(a, b) -> (R a, R b + p x R a)``.
-
-    >>> T = adjoint(np.eye(3), [1, 0, 0])
-    >>> T @ plucker_from_point_direction([0, 0, 0], [0, 0, 1])
-    array([ 0.,  0.,  1.,  0., -1.,  0.])
-    """
-    R = np.asarray(R, float)
-    p = check_vector3(p, "p")
-    P = np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
-    out = np.zeros((6, 6))
-    out[:3, :3] = R
-    out[3:, 3:] = R
-    out[3:, :3] = P @ R
-    return out
 
 
 def lines_matrix(lines: Sequence[Any]) -> np.ndarray:
@@ -335,9 +336,7 @@ def linear_complex(lines: Sequence[Any], rtol: float = DEFAULT_RTOL, length: flo
     C = np.hstack([L[:, 3:], L[:, :3]])            # rows (w_i, v_i)
     scaled = C.copy()
     scaled[:, :3] /= length                         # moments / length; unknowns (a * length, b)
-    _, s, vt = np.linalg.svd(scaled)
-    rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
-    sol = vt[rank:].copy()
+    rank, sol, s = rank_and_null_space(scaled, rtol)
     sol[:, :3] /= length                            # back to (a, b)
     if sol.shape[0]:
         q, _ = np.linalg.qr(sol.T)

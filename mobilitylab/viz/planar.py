@@ -26,6 +26,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.joints import joint_type
 from mobilitylab.core.model import Mechanism, joint_label
 
 #: Colours of highlighted groups, in order (colour-blind friendly, Okabe–Ito).
@@ -58,7 +59,7 @@ def artists(ax: Any, kind: str) -> list[Any]:
 def joint_positions(mechanism: Mechanism) -> list[np.ndarray]:
     """Where each joint of a planar mechanism is drawn (one 2-vector per joint).
 
-    Revolute and slot joints are drawn at their ``point``.  A prismatic joint
+    A joint with a ``point`` (revolute and slot joints) is drawn there.  A prismatic joint
     has only a direction, so it is drawn at the centroid of the points of its
     moving body (the points of that body's other joints): a slider block then
     sits on the pin that drives it.  If both bodies move, at the midpoint of
@@ -87,17 +88,14 @@ def joint_positions(mechanism: Mechanism) -> list[np.ndarray]:
     pos: list[np.ndarray | None] = []
     for i, j in enumerate(mechanism.joints):
         where = joint_label(j, i)
-        if j.type in ("R", "slot"):
-            if j.point is None:
-                raise MechanismError(f"{where}: field 'point' is needed to draw the joint")
-            pos.append(np.asarray(j.point, float))
-        elif j.type == "P":
-            if j.axis is None:
-                raise MechanismError(f"{where}: field 'axis' is needed to draw the joint")
-            pos.append(None)
-        else:
+        if j.type not in JOINT_SYMBOLS:
+            drawn = ", ".join(map(repr, JOINT_SYMBOLS))
             raise MechanismError(f"{where}: a planar {j.type!r} joint cannot be drawn "
-                                 f"(only 'R', 'P' and 'slot' joints have a symbol)")
+                                 f"(only {drawn} joints have a symbol)")
+        for name in joint_type("planar", j.type).required:
+            if getattr(j, name) is None:
+                raise MechanismError(f"{where}: field {name!r} is needed to draw the joint")
+        pos.append(None if j.point is None else np.asarray(j.point, float))
     body_pts: dict[str, list[np.ndarray]] = {b: [] for b in mechanism.bodies}
     for j, p in zip(mechanism.joints, pos):
         if p is not None:
