@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
 from mobilitylab.core.errors import MechanismError, MechanismFileError
-from mobilitylab.core.io import dumps, load, loads, mechanism_from_dict
+from mobilitylab.core.io import dumps, load, loads, mechanism_from_dict, mechanism_to_dict
 from mobilitylab.mechanisms.catalogue import entries
 
 
@@ -62,3 +63,64 @@ def test_non_finite_in_json_is_refused():
 def test_dict_api_same_errors():
     with pytest.raises(MechanismError, match="joint #2"):
         mechanism_from_dict({"joints": [{"type": "S", "bodies": ["a", "b"]}, {"type": "S", "bodies": ["b", "b"]}]})
+
+
+def _spherical_fourbar_about(center):
+    """Four revolutes whose axes meet at ``center``; each joint also gives a point on its axis."""
+    from mobilitylab.core.model import Joint, Mechanism
+
+    c = np.asarray(center, float)
+    axes = [(0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
+    names = ["frame", "crank", "coupler", "rocker"]
+    return Mechanism([Joint("R", (names[i], names[(i + 1) % 4]), name=f"A{i}", axis=u,
+                            point=c + 2 * np.asarray(u, float)) for i, u in enumerate(axes)],
+                     motion="spherical", center=center, name="off-centre spherical four-bar")
+
+
+def test_spherical_center_round_trip():
+    m = _spherical_fourbar_about((1.0, -2.0, 0.5))
+    d = mechanism_to_dict(m)
+    assert d["center"] == [1.0, -2.0, 0.5]
+    again = loads(dumps(m))
+    assert again.center.tolist() == [1.0, -2.0, 0.5]
+    assert loads(dumps(again)).center.tolist() == [1.0, -2.0, 0.5]
+    # the points lie on axes through the centre, not through the origin: without the centre the file is refused
+    d.pop("center")
+    with pytest.raises(MechanismError, match="must pass through the centre"):
+        mechanism_from_dict(d)
+    assert instantaneous_mobility(again).mobility == instantaneous_mobility(m).mobility == 1
+
+
+def test_center_is_written_only_where_it_means_something():
+    assert "center" not in mechanism_to_dict(_spherical_fourbar_about((0.0, 0.0, 0.0)))
+    assert "center" not in mechanism_to_dict(entries()["planar four-bar"].builder())
+    assert loads('{"motion": "spherical", "center": [0, 0, 3], "joints": [{"type": "R", "bodies": ["a", "b"], '
+                 '"axis": [0, 0, 1], "point": [0, 0, 5]}]}').center.tolist() == [0.0, 0.0, 3.0]
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"centre": [0, 0, 0], "joints": []}, "unknown top-level key 'centre'"),
+    ({"Joints": [], "joints": []}, "unknown top-level key 'Joints'"),
+    ({"joints": [{"type": "S", "bodies": ["a", "b"], "Point": [0, 0, 0]}]}, "joint #1: unknown field 'Point'"),
+    ({"joints": [{"name": "K", "type": "S", "bodies": ["a", "b"], "point": [0, 0, 0], "note": "x"}]},
+     "joint 'K' (#1): unknown field 'note'"),
+    ({"joints": [{"type": "lines", "bodies": ["a", "b"], "lines": [{"point": [0, 0, 0], "direction": [0, 0, 1],
+                                                                     "pont": 1}]}]},
+     "joint #1: field 'lines[0]' has unknown key 'pont'"),
+])
+def test_unknown_keys_are_refused_at_every_level(data, message):
+    with pytest.raises(MechanismError) as err:
+        mechanism_from_dict(data)
+    assert message in str(err.value)
+
+
+def test_every_documented_key_is_accepted():
+    from mobilitylab.core.io import JOINT_KEYS, TOP_KEYS
+
+    assert set(TOP_KEYS) == {"name", "motion", "ground", "center", "joints", "description"}
+    assert set(JOINT_KEYS) == {"name", "type", "bodies", "point", "axis", "pitch", "axes", "normal", "lines",
+                               "twists"}
+    m = mechanism_from_dict({"name": "n", "motion": "spatial", "ground": "a", "center": [0, 0, 0],
+                             "description": "d", "joints": [{"name": "H", "type": "H", "bodies": ["a", "b"],
+                                                             "point": [0, 0, 0], "axis": [0, 0, 1], "pitch": 0.1}]})
+    assert (m.name, m.ground, m.sum_f) == ("n", "a", 1)
