@@ -457,3 +457,256 @@ def test_page(docname: str, browser: Browser, base_url: str, html_dir: Path):
     finally:
         context.close()
     assert not problems, f"{docname}:\n  " + "\n  ".join(problems)
+
+
+# --------------------------------------------------------------------------- 3-D views (issue 12)
+#
+# The three chapters with a 3-D view (mobilitylab.notebook.viewer3d): on the built site, with every
+# request outside it blocked, a mouse drag turns the view and each slider re-poses the bodies; both
+# are judged by the PIXELS of the WebGL canvas (locator.screenshot()), and the camera must stay
+# where the drag left it when a slider moves.  The same view also runs the way Jupyter shows it
+# (the outputs of a kernel, with the library inlined by viewer3d.load_library() and no _static/).
+
+VIEW3D_PAGES = {
+    # docname: (phi1 range the slider must cover in degrees, tolerance, wraps around a full turn)
+    "book/bricard_trihedral": ((-210.0, 30.0), 1e-6, False),
+    "book/bricard_line_symmetric": ((-21.47, 201.47), 0.01, False),
+    "book/homokinetic": ((0.0, 360.0), 1e-6, True),
+}
+PAGE_WEIGHT_LIMIT = 3_000_000
+"""Bytes: a chapter page with its own images and data (the shared _static/ files excluded)."""
+
+_VIEW_STATE_JS = """root => {
+  const v = root.__mlab3d;
+  const readout = Array.from(root.querySelectorAll('.mlab3d-readout span')).map(s => s.textContent);
+  const markers = Array.from(root.querySelectorAll('.mlab3d-plot circle'))
+    .map(c => c.getAttribute('cx') + ',' + c.getAttribute('cy'));
+  return {camera: v.camera.position.toArray().concat(v.camera.quaternion.toArray()),
+          frame: root.dataset.frame, readout: readout, markers: markers};
+}"""
+
+
+def _offline_context(browser: Browser, base_url: str | None, problems: list[str]):
+    context = browser.new_context(viewport={"width": 1280, "height": 1000})
+
+    def route(r):
+        if base_url and r.request.url.startswith(base_url):
+            r.continue_()
+        else:
+            problems.append(f"request outside the site (blocked): {r.request.url}")
+            r.abort()
+
+    context.route("**/*", route)
+    return context
+
+
+def _watch(page: Page, problems: list[str]) -> None:
+    page.on("requestfailed", lambda r: problems.append(f"failed request {r.url}: {r.failure}"))
+    page.on("response", lambda r: r.status >= 400 and problems.append(f"HTTP {r.status} for {r.url}"))
+    page.on("pageerror", lambda e: None if any(p.search(str(e.message)) for p in ALLOWED_PAGE_ERRORS)
+            else problems.append(f"JavaScript error: {e.message}"))
+    page.on("console", lambda m: None if m.type != "error" or any(p.search(m.text) for p in ALLOWED_CONSOLE_ERRORS)
+            else problems.append(f"console error: {m.text}"))
+
+
+def _canvas_pixels(page: Page, root: str) -> bytes:
+    page.wait_for_timeout(150)  # let the render after the last event reach the screen
+    return page.locator(root + " canvas.mlab3d-canvas").screenshot()
+
+
+def _exercise_view(page: Page, root: str, phi1_range=None, tol=0.0, wraps=False) -> list[str]:
+    """Drag, zoom and every control of one 3-D view; return problems."""
+    problems: list[str] = []
+    page.wait_for_selector(root + "[data-ready]", timeout=90_000)
+    ready = page.get_attribute(root, "data-ready")
+    if ready != "true":
+        return [f"{root}: the 3-D view did not start: {page.text_content(root + ' .mlab3d-status')!r}"]
+    data = json.loads(page.text_content(root + " script.mlab3d-data"))
+    canvas = page.locator(root + " canvas.mlab3d-canvas")
+    box = canvas.bounding_box()
+    if box is None or box["width"] < 400 or box["height"] < 300:
+        problems.append(f"{root}: canvas too small or hidden: {box}")
+        return problems
+    canvas.scroll_into_view_if_needed()
+    box = canvas.bounding_box()
+
+    # --- the labels: body numbers and joint names are on the picture, readable
+    labels = page.evaluate(
+        """r => Array.from(document.querySelectorAll(r + ' .mlab3d-label')).filter(e => e.style.display !== 'none')
+                .map(e => [e.className, e.textContent, parseFloat(getComputedStyle(e).fontSize)])""", root)
+    bodies = {t for c, t, _ in labels if "mlab3d-body" in c}
+    joints = [t for c, t, _ in labels if "mlab3d-joint" in c]
+    if len(bodies) < 4 or len(joints) < 2:
+        problems.append(f"{root}: body numbers {sorted(bodies)} and joint labels {joints} on the view are too few")
+    small = [t for _, t, px in labels if px < 14]
+    if small:
+        problems.append(f"{root}: labels below 14 px: {small}")
+    readout_px = page.evaluate(
+        "r => Array.from(document.querySelectorAll(r + ' .mlab3d-readout span, ' + r + ' .mlab3d-control'))"
+        ".map(e => parseFloat(getComputedStyle(e).fontSize))", root)
+    if not readout_px or min(readout_px) < 14:
+        problems.append(f"{root}: readout or control text below 14 px: {readout_px}")
+
+    # --- the phi1 slider covers the whole range in steps of 2 deg or less
+    phi1 = next((c for c in data["controls"] if c["key"] == "phi1"), None)
+    if phi1 is None:
+        problems.append(f"{root}: no phi1 control")
+    elif phi1_range is not None:
+        values = phi1["values"]
+        steps = [b - a for a, b in zip(values, values[1:])]
+        lo, hi = phi1_range
+        end = values[-1] + (steps[-1] if wraps else 0.0)
+        if max(steps) > 2.0 + 1e-9 or min(steps) <= 0:
+            problems.append(f"{root}: phi1 steps from {min(steps)} to {max(steps)} deg (must be 0 < step <= 2)")
+        if abs(values[0] - lo) > tol or abs(end - hi) > tol:
+            problems.append(f"{root}: phi1 runs from {values[0]} to {end} deg, not over [{lo}, {hi}]")
+
+    # --- a mouse drag turns the view
+    before = _canvas_pixels(page, root)
+    state0 = page.eval_on_selector(root, _VIEW_STATE_JS)
+    cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(cx, cy)
+    page.mouse.down()
+    page.mouse.move(cx + 160, cy + 50, steps=10)
+    page.mouse.up()
+    turned = _canvas_pixels(page, root)
+    state1 = page.eval_on_selector(root, _VIEW_STATE_JS)
+    if turned == before:
+        problems.append(f"{root}: a mouse drag did not change the picture")
+    if state1["camera"] == state0["camera"]:
+        problems.append(f"{root}: a mouse drag did not move the camera")
+    if state1["frame"] != state0["frame"]:
+        problems.append(f"{root}: a mouse drag changed the pose")
+    # --- the wheel zooms
+    page.mouse.move(cx, cy)
+    page.mouse.wheel(0, -400)
+    zoomed = _canvas_pixels(page, root)
+    if zoomed == turned:
+        problems.append(f"{root}: the mouse wheel did not zoom")
+    state1 = page.eval_on_selector(root, _VIEW_STATE_JS)
+
+    # --- every control re-poses the bodies, the camera stays, the readout and the plot follow
+    last = zoomed
+    for c in data["controls"]:
+        sel = f'{root} [data-key="{c["key"]}"]'
+        control = page.locator(sel)
+        text0 = control.get_attribute("aria-valuetext") or ""
+        if c["kind"] == "select":
+            options = control.locator("option")
+            current = control.evaluate("s => s.selectedIndex")
+            control.select_option(index=0 if current else 1)
+        else:
+            control.focus()
+            page.keyboard.press("ArrowRight")
+            if control.get_attribute("aria-valuetext") == text0:  # at its maximum
+                page.keyboard.press("ArrowLeft")
+        text1 = control.get_attribute("aria-valuetext") or ""
+        after = _canvas_pixels(page, root)
+        state2 = page.eval_on_selector(root, _VIEW_STATE_JS)
+        name = f"{root}: control {c['key']!r}"
+        if text1 == text0 or not text1.startswith(c["label"]):
+            problems.append(f"{name}: aria-valuetext {text0!r} -> {text1!r} does not announce the new value")
+        if c["kind"] == "range" and c["unit"] and not text1.endswith(c["unit"]):
+            problems.append(f"{name}: aria-valuetext {text1!r} lacks the unit {c['unit']!r}")
+        if after == last:
+            problems.append(f"{name}: moving it did not change the picture")
+        if state2["frame"] == state1["frame"]:
+            problems.append(f"{name}: moving it did not change the pose")
+        if state2["camera"] != state1["camera"]:
+            problems.append(f"{name}: moving it moved the camera ({state1['camera']} -> {state2['camera']})")
+        if state2["readout"] == state1["readout"] and c["key"] == "phi1":
+            problems.append(f"{name}: the readout did not follow ({state2['readout']})")
+        if data.get("plot") and state2["markers"] == state1["markers"]:
+            problems.append(f"{name}: the plot's markers did not follow")
+        last, state1 = after, state2
+    return problems
+
+
+@pytest.mark.parametrize("docname", [d for d in VIEW3D_PAGES if d in PAGES])
+def test_view3d(docname: str, browser: Browser, base_url: str, html_dir: Path):
+    """On the built site, offline: the 3-D view turns with the mouse and its sliders pose it (canvas pixels)."""
+    html = (html_dir / (docname + ".html")).read_text(encoding="utf-8")
+    assert 'class="mlab3d"' in html, f"{docname} has no 3-D view"
+    problems: list[str] = []
+    context = _offline_context(browser, base_url, problems)
+    page = context.new_page()
+    _watch(page, problems)
+    try:
+        page.goto(base_url + docname + ".html", wait_until="load", timeout=60_000)
+        roots = page.evaluate("() => Array.from(document.querySelectorAll('.mlab3d')).map(e => '#' + e.id)")
+        assert roots, "no .mlab3d element on the page"
+        phi1_range, tol, wraps = VIEW3D_PAGES[docname]
+        for root in roots:
+            problems.extend(_exercise_view(page, root, phi1_range, tol, wraps))
+        if docname == "book/homokinetic":
+            page.reload(wait_until="load")
+            page.wait_for_selector(roots[0] + "[data-ready]", timeout=90_000)
+            readout = page.eval_on_selector(roots[0], _VIEW_STATE_JS)["readout"]
+            angles = [float(t.split("=")[-1].strip(" °").replace("\u2212", "-")) for t in readout if t.startswith("φ2")]
+            beta = page.get_attribute(roots[0] + ' [data-key="beta"]', "aria-valuetext")
+            if len(angles) != 2 or abs(angles[0] - angles[1]) < 2.0:
+                problems.append(f"the homokinetic view opens where both couplings agree ({beta}: {readout})")
+    finally:
+        context.close()
+    assert not problems, f"{docname}:\n  " + "\n  ".join(problems)
+
+
+def test_view3d_in_jupyter(browser: Browser, tmp_path: Path):
+    """The outputs of a kernel, shown as JupyterLab shows them (innerHTML, scripts re-created), work with no _static/."""
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("from mobilitylab.notebook import viewer3d\n"
+                                          "from mobilitylab.viz import threejs\nviewer3d.load_library()"),
+                nbformat.v4.new_code_cell("viewer3d.show(threejs.trihedral_view(step_deg=10.0))")]
+    NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    outputs = [o["data"]["text/html"] for c in nb.cells for o in c.outputs if "text/html" in o.get("data", {})]
+    assert len(outputs) == 2, "load_library() and show() each give one HTML output"
+    problems: list[str] = []
+    context = _offline_context(browser, None, problems)
+    page = context.new_page()
+    _watch(page, problems)
+    try:
+        page.set_content("<html><head><meta charset='utf-8'></head><body style='width: 900px'>"
+                         "<div id='out0'></div><div id='out1'></div></body></html>")
+        for k, html in enumerate(outputs):  # as @jupyterlab/rendermime renders trusted HTML
+            page.evaluate(
+                """([id, html]) => { const host = document.getElementById(id); host.innerHTML = html;
+                     host.querySelectorAll('script').forEach(old => { const s = document.createElement('script');
+                       for (const a of old.attributes) s.setAttribute(a.name, a.value);
+                       s.textContent = old.textContent; old.replaceWith(s); }); }""",
+                [f"out{k}", html])
+        root = page.evaluate("() => '#' + document.querySelector('.mlab3d').id")
+        problems.extend(_exercise_view(page, root))
+    finally:
+        context.close()
+    assert not problems, "in Jupyter:\n  " + "\n  ".join(problems)
+
+
+_REFERENCE = re.compile(r"""<(?:img|source|video|audio|embed|iframe)\b[^>]*?\bsrc=["']([^"']+)["']""", re.I)
+
+
+def page_weight(html_dir: Path, docname: str) -> dict:
+    """Bytes of a page's HTML plus the files it embeds that are its own (not the shared ``_static/``)."""
+    page = html_dir / (docname + ".html")
+    text = page.read_text(encoding="utf-8")
+    own = {}
+    for src in _REFERENCE.findall(text):
+        if src.startswith(("data:", "http:", "https:", "//")):
+            continue
+        path = (page.parent / src.split("#")[0].split("?")[0]).resolve()
+        if "_static" in path.relative_to(html_dir.resolve()).parts:
+            continue
+        own[str(path)] = path.stat().st_size if path.exists() else 0
+    return {"html": page.stat().st_size, "own_files": sum(own.values()), "files": len(own),
+            "total": page.stat().st_size + sum(own.values())}
+
+
+@pytest.mark.parametrize("docname", PAGES)
+def test_page_weight(docname: str, html_dir: Path):
+    """No page with its own images and data is over 3 MB (the shared _static/ files are not counted)."""
+    w = page_weight(html_dir, docname)
+    assert w["total"] <= PAGE_WEIGHT_LIMIT, (
+        f"{docname} weighs {w['total'] / 1e6:.2f} MB (HTML {w['html'] / 1e6:.2f} MB + {w['files']} own files "
+        f"{w['own_files'] / 1e6:.2f} MB), over {PAGE_WEIGHT_LIMIT / 1e6:.0f} MB")

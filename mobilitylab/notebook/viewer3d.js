@@ -139,7 +139,9 @@
         geo.setAttribute('position', new T.BufferAttribute(f32(p.pos), 3));
         geo.setIndex(new T.BufferAttribute(p.idx32 ? u32(p.idx) : u16(p.idx), 1));
         const mat = new T.MeshStandardMaterial({color: new T.Color(p.color), flatShading: true, metalness: 0.0,
-                                                roughness: 0.75, side: T.DoubleSide});
+                                                roughness: 0.75, side: T.DoubleSide,
+                                                transparent: p.opacity < 1, opacity: p.opacity,
+                                                depthWrite: p.opacity >= 1});
         g.add(new T.Mesh(geo, mat));
       });
       scene.add(g);
@@ -233,7 +235,7 @@
     groups.forEach(g => box.expandByObject(g));
     const sphere = box.getBoundingSphere(new T.Sphere());
     const [az, el_] = data.view.map(d => d * Math.PI / 180);
-    const dist = sphere.radius / Math.sin(camera.fov * Math.PI / 360) * 0.85;
+    const dist = sphere.radius / Math.sin(camera.fov * Math.PI / 360) * 0.75;
     camera.position.set(sphere.center.x + dist * Math.cos(el_) * Math.cos(az),
                         sphere.center.y + dist * Math.cos(el_) * Math.sin(az),
                         sphere.center.z + dist * Math.sin(el_));

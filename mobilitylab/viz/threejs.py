@@ -73,11 +73,14 @@ class Part:
         Shape ``(F, 3)``, vertex indices, counter-clockwise seen from outside.
     color
         ``"#rrggbb"``.
+    opacity
+        1 for opaque, less for a see-through part (e.g. a plane of symmetry).
     """
 
     vertices: np.ndarray
     faces: np.ndarray
     color: str
+    opacity: float = 1.0
 
     def __post_init__(self) -> None:
         self.vertices = np.asarray(self.vertices, float).reshape(-1, 3)
@@ -86,6 +89,8 @@ class Part:
             raise MechanismError("part: vertices must be finite numbers")
         if self.faces.size and (self.faces.min() < 0 or self.faces.max() >= len(self.vertices)):
             raise MechanismError(f"part: face indices must lie in 0 .. {len(self.vertices) - 1}")
+        if not 0 < self.opacity <= 1:
+            raise MechanismError(f"part: opacity must lie in (0, 1], got {self.opacity!r}")
 
 
 @dataclass
@@ -273,7 +278,7 @@ class PosedScene:
             parts = []
             for p in b.parts:
                 big = len(p.vertices) > 65535
-                parts.append({"color": p.color, "pos": pack(p.vertices, "<f4"),
+                parts.append({"color": p.color, "opacity": p.opacity, "pos": pack(p.vertices, "<f4"),
                               "idx": pack(p.faces, "<u4" if big else "<u2"), "idx32": big})
             labels = [[lab.text, *np.round(lab.point, 5).tolist(), lab.kind] for lab in b.labels]
             bodies.append({"name": b.name, "color": b.color, "parts": parts, "labels": labels})
@@ -666,7 +671,8 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
     """The homokinetic coupling of Sect. 4.2.6 and, beside it, Hooke's joint, posed by ``beta`` and ``phi_1``.
 
     ``phi_1`` makes a full turn in steps of ``step_deg``; the view opens at
-    ``initial = (beta, phi1)`` (degrees).  Hooke's joint stands ``offset``
+    ``initial = (beta, phi1)`` (degrees).  The see-through square is the
+    bisecting plane ``Sigma``.  Hooke's joint stands ``offset``
     behind the coupling (along ``+y``, the side to which shaft 2 bends).  Body names: 0 the frame (bearings),
     1 shaft 1, 2 shaft 2, 3 and 4 the links of the coupling; Hooke's joint
     has shafts 1, 2 and the cross.  The plot shows both transmission ratios
@@ -715,6 +721,8 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
                [Label("3", 0.5 * (p + s)), Label("S2", s + [0, 0.25, 0], "joint")], _color(3)),
         Body3D("4", [merge_parts([tube(q, M0 @ s, r_arm)], _color(4))], [Label("4", 0.5 * (q + M0 @ s))], _color(4)),
         Body3D("0", [merge_parts([_bearing(L)], _color(0))], [], _color(0)),
+        Body3D("Σ", [Part(*slab([0, -1.8, -1.8], [0, 3.6, 0], [0, 0, 3.6], 0.01), "#b8c4d0", opacity=0.15)],
+               [Label("Σ", [0, -1.6, 1.6], "joint")], "#9aa0a6"),
     ]
     # ---- Hooke's joint (shaft 1: R = Rx(phi1); shaft 2: Rz(beta) Rx(phi2); cross: arms a (z) and b (y))
     h = 0.9
@@ -752,13 +760,14 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
             for k in ("1", "2", "3", "4"):
                 Rs[f, int(k)], ts[f, int(k)] = T[k]
             Rs[f, 5] = Rz(b)                                  # the frame's bearing of shaft 2
+            Rs[f, 6] = Rz(b / 2)                              # the bisecting plane Sigma
             ph = float(hooke_output_angle(a, b))
             R1, R2 = Rx(a), Rz(b) @ Rx(ph)
             arm_a, arm_b = R1 @ [0, 0, 1.0], R2 @ [0, 1.0, 0]
             if abs(arm_a @ arm_b) > 1e-9:
                 raise MechanismError(f"Hooke's joint: the cross arms are not perpendicular at phi1 = {a_deg}")
             Rc = np.column_stack([np.cross(arm_b, arm_a), arm_b, arm_a])
-            for k, Rk in ((6, R1), (7, R2), (8, Rc), (9, np.eye(3)), (10, Rz(b))):
+            for k, Rk in ((7, R1), (8, R2), (9, Rc), (10, np.eye(3)), (11, Rz(b))):
                 Rs[f, k], ts[f, k] = Rk, shift
             if not np.allclose(R2 @ [1.0, 0, 0], e2):
                 raise MechanismError("Hooke's joint: shaft 2 is off its axis")
