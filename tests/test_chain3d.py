@@ -9,13 +9,13 @@ from hypothesis import strategies as st
 
 from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.kinematics import rotation
 from mobilitylab.mechanisms.chains import (
     ChainConfiguration,
     body_plates,
     common_perpendicular,
     consistency_error,
     plate_collisions,
-    rotation_about,
     rotations_from_book,
     to_mechanism,
     triangle_distance,
@@ -36,7 +36,7 @@ def random_chain(seed: int, n: int = 5) -> ChainConfiguration:
     for k in range(n - 1):
         u = rotations[-1] @ local_axes[k]
         axes.append(u)
-        rotations.append(rotation_about(u, angles[k]) @ rotations[-1])
+        rotations.append(rotation(u, angles[k]) @ rotations[-1])
     # last joint: whatever rotation closes the loop, written as axis-angle
     R = rotations[-1].T  # rotation of body 0 relative to body n-1 (fixed frame)
     angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))
@@ -46,15 +46,9 @@ def random_chain(seed: int, n: int = 5) -> ChainConfiguration:
     return ChainConfiguration(angles, np.array(rotations), np.array(axes), rng.normal(size=(n, 3)))
 
 
-def test_rotation_about_is_right_handed_and_orthogonal():
-    R = rotation_about([1, 0, 0], 0.3)
-    assert np.allclose(R @ [0, 1, 0], [0, np.cos(0.3), np.sin(0.3)])
-    assert np.allclose(R.T @ R, np.eye(3))
-
-
 def test_rotations_from_book_products():
     rng = np.random.default_rng(3)
-    mats = [rotation_about(rng.normal(size=3), rng.normal()) for _ in range(4)]
+    mats = [rotation(rng.normal(size=3), rng.normal()) for _ in range(4)]
     rots = rotations_from_book(mats)
     assert np.allclose(rots[0], np.eye(3))
     assert np.allclose(rots[4], (mats[3] @ mats[2] @ mats[1] @ mats[0]).T)

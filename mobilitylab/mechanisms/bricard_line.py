@@ -50,14 +50,14 @@ import numpy as np
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.model import Mechanism
 from mobilitylab.mechanisms.catalogue import register
-from mobilitylab.mechanisms.chains import ChainConfiguration, to_mechanism
+from mobilitylab.mechanisms.chains import ChainConfiguration, plate_collisions, to_mechanism
 
 __all__ = [
     "AXIS_BASIS", "HANDEDNESS", "EDGE_TERMS", "PHI1_MIN", "PHI1_MAX", "PHI2_AT_BOUNDS",
     "SECOND_CONFIGURATION", "RIGID_POSITION", "book_matrix", "radicand", "phi2_branch", "phi3_from",
     "joint_angles", "closure_residual", "closure_error", "configuration", "solve", "mechanism", "phi2_rate",
     "symmetry_line", "symmetry_error", "reversed_residual", "reversed_configuration", "rigid_positions",
-    "continue_motion", "body_plates",
+    "continue_motion", "body_plates", "collisions",
 ]
 
 AXIS_BASIS = (0, 2, 0, 1, 2, 1)
@@ -498,11 +498,16 @@ def body_plates(config: ChainConfiguration, leg: float = 0.5) -> np.ndarray:
     return out
 
 
+def collisions(config: ChainConfiguration, leg: float = 0.5) -> list[dict[str, Any]]:
+    """Colliding plate pairs at one pose (:func:`mobilitylab.mechanisms.chains.plate_collisions` on :func:`body_plates`).
 
+    Neighbouring plates may touch along their common hinge; any other common
+    point is a collision.
 
-
-
-# --------------------------------------------------------------------------- frames for sliders
+    >>> collisions(solve(0.2))
+    []
+    """
+    return plate_collisions(config, plates=body_plates(config, leg)[:, None])
 
 
 # --------------------------------------------------------------------------- catalogue

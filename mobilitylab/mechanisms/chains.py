@@ -62,7 +62,7 @@ from mobilitylab.core.kinematics import rotation
 from mobilitylab.core.model import Joint, Mechanism
 
 __all__ = [
-    "ChainConfiguration", "rotation_about", "rotations_from_book", "consistency_error", "to_mechanism",
+    "ChainConfiguration", "rotations_from_book", "consistency_error", "to_mechanism",
     "common_perpendicular", "body_plates", "triangle_intersection", "triangle_distance", "plate_collisions",
     "GEOMETRY_TOL", "CONTACT_TOL",
 ]
@@ -77,15 +77,6 @@ CONTACT_TOL = 1e-7
 square-root turning point carry errors of about ``1e-8``, so "touching" and
 "coplanar" are decided at ``1e-7`` lengths."""
 
-
-
-def rotation_about(axis: Sequence[float], angle: float) -> np.ndarray:
-    """Rotation matrix of a right-handed rotation by ``angle`` about ``axis`` (:func:`mobilitylab.core.kinematics.rotation`).
-
-    >>> np.round(rotation_about([0, 0, 1], np.pi / 2) @ [1, 0, 0], 12)
-    array([0., 1., 0.])
-    """
-    return rotation(axis, angle)
 
 
 def rotations_from_book(matrices: Sequence[np.ndarray]) -> np.ndarray:
@@ -229,7 +220,7 @@ def consistency_error(config: ChainConfiguration) -> float:
     worst = 0.0
     for k in range(n):
         rel = config.rotations[(k + 1) % n] @ config.rotations[k].T
-        worst = max(worst, float(np.abs(rel - rotation_about(config.axes[k], config.angles[k])).max()))
+        worst = max(worst, float(np.abs(rel - rotation(config.axes[k], config.angles[k])).max()))
     return worst
 
 
@@ -474,8 +465,13 @@ def _on_line(x: np.ndarray, p: np.ndarray, u: np.ndarray, tol: float) -> bool:
 
 
 def plate_collisions(config: ChainConfiguration, flap: float | Sequence[float] = 0.5,
-                     tol: float = CONTACT_TOL) -> list[dict[str, Any]]:
+                     tol: float = CONTACT_TOL, plates: np.ndarray | None = None) -> list[dict[str, Any]]:
     """Pairs of bodies whose cardboard flaps interpenetrate (zero-thickness plates).
+
+    The flaps are those of :func:`body_plates` with hinge lengths ``flap``, or
+    the given ``plates`` (shape ``(bodies, flaps, 3, 3)``: any triangles fixed
+    to the bodies, such as the one plate per body of
+    :func:`mobilitylab.mechanisms.bricard_line.body_plates`).
 
     Two flaps of different bodies *collide* if they have a common segment
     longer than ``tol`` that does not lie on a joint axis the two bodies share
@@ -490,14 +486,14 @@ def plate_collisions(config: ChainConfiguration, flap: float | Sequence[float] =
         (indices as in :func:`body_plates`), ``length`` of the common segment.
         Empty if nothing collides.
     """
-    plates = body_plates(config, flap)
+    plates = body_plates(config, flap) if plates is None else np.asarray(plates, float)
     n = config.n_bodies
     out = []
     for a in range(n):
         for b in range(a + 1, n):
             shared = set(config.body_joints(a)) & set(config.body_joints(b))
-            for fa in range(2):
-                for fb in range(2):
+            for fa in range(plates.shape[1]):
+                for fb in range(plates.shape[1]):
                     seg = triangle_intersection(plates[a, fa], plates[b, fb], tol)
                     if seg is None:
                         continue

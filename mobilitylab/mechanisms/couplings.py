@@ -55,8 +55,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.kinematics import rotation
 from mobilitylab.core.model import Joint, Mechanism
-from mobilitylab.mechanisms.chains import rotation_about
 
 __all__ = [
     "HomokineticCoupling", "hooke_output_angle", "hooke_ratio", "hooke_symbolic", "hooke_mechanism",
@@ -73,16 +73,10 @@ M0 = np.diag([-1.0, 1.0, 1.0])
 """Mirror in the plane ``x = 0``: maps shaft 1's body geometry onto shaft 2's."""
 
 E1 = np.array([1.0, 0.0, 0.0])
+"""The axis of shaft 1 (``x``)."""
 
-
-def Rx(a: float) -> np.ndarray:
-    """Rotation by ``a`` about the ``x`` axis."""
-    return rotation_about(E1, a)
-
-
-def Rz(a: float) -> np.ndarray:
-    """Rotation by ``a`` about the ``z`` axis."""
-    return rotation_about([0.0, 0.0, 1.0], a)
+E3 = np.array([0.0, 0.0, 1.0])
+"""The axis ``z`` about which shaft 2 is tilted by the shaft angle."""
 
 
 def shaft2_axis(beta: float) -> np.ndarray:
@@ -167,12 +161,12 @@ class HomokineticCoupling:
     def ball_from_shaft1(self, phi1: float, theta3: float) -> np.ndarray:
         """World position of ``S2`` carried by shaft 1 and link 3."""
         p, u, s = self._p, self._u, self._s
-        return Rx(phi1) @ (p + rotation_about(u, theta3) @ (s - p))
+        return rotation(E1, phi1) @ (p + rotation(u, theta3) @ (s - p))
 
     def ball_from_shaft2(self, phi2: float, beta: float, theta4: float) -> np.ndarray:
         """World position of ``S2`` carried by shaft 2 and link 4 (mirror-image geometry)."""
         q, v, s = M0 @ self._p, M0 @ self._u, M0 @ self._s
-        return Rz(beta) @ Rx(phi2) @ (q + rotation_about(v, -theta4) @ (s - q))
+        return rotation(E3, beta) @ rotation(E1, phi2) @ (q + rotation(v, -theta4) @ (s - q))
 
     def residual(self, phi1: float, beta: float, x: Sequence[float]) -> np.ndarray:
         """Closure residual for the unknowns ``x = (phi2, theta3, theta4)`` (shaft 2 held at ``beta``)."""
@@ -187,9 +181,9 @@ class HomokineticCoupling:
         b1 = self.ball_from_shaft1(phi1, t3)
         b2 = self.ball_from_shaft2(phi2, beta, t4)
         e2 = shaft2_axis(beta)
-        R2 = Rz(beta) @ Rx(phi2)
+        R2 = rotation(E3, beta) @ rotation(E1, phi2)
         d_phi1 = np.cross(E1, b1)
-        d_t3 = np.cross(Rx(phi1) @ u, b1 - Rx(phi1) @ p)
+        d_t3 = np.cross(rotation(E1, phi1) @ u, b1 - rotation(E1, phi1) @ p)
         d_phi2 = -np.cross(e2, b2)
         d_t4 = np.cross(R2 @ v, b2 - R2 @ q)      # -(-v) x (...)
         return np.column_stack([d_phi2, d_t3, d_t4]), d_phi1
@@ -250,10 +244,10 @@ class HomokineticCoupling:
         phi2, t3, t4 = x
         p, u = self._p, self._u
         q, v = M0 @ p, M0 @ u
-        R1 = Rx(phi1)
-        R2 = Rz(beta) @ Rx(phi2)
-        L3 = R1 @ rotation_about(u, t3)
-        L4 = R2 @ rotation_about(v, -t4)
+        R1 = rotation(E1, phi1)
+        R2 = rotation(E3, beta) @ rotation(E1, phi2)
+        L3 = R1 @ rotation(u, t3)
+        L4 = R2 @ rotation(v, -t4)
         return {"1": (R1, np.zeros(3)), "2": (R2, np.zeros(3)),
                 "3": (L3, R1 @ p - L3 @ p), "4": (L4, R2 @ q - L4 @ q)}
 
@@ -402,7 +396,7 @@ def hooke_mechanism(phi1: float, beta: float, held: bool = True) -> Mechanism:
     """
     phi2 = float(hooke_output_angle(phi1, beta))
     e2 = shaft2_axis(beta)
-    a = Rx(phi1) @ np.array([0.0, 0.0, 1.0])
+    a = rotation(E1, phi1) @ np.array([0.0, 0.0, 1.0])
     b = np.cos(phi2) * np.array([-np.sin(beta), np.cos(beta), 0.0]) + np.sin(phi2) * np.array([0, 0, 1.0])
     O = np.zeros(3)
     joints = [Joint("R", ("frame", "shaft 1"), name="bearing 1", point=O, axis=E1),

@@ -45,6 +45,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.linalg import numerical_rank
 from mobilitylab.core.model import Joint, Mechanism
 
 __all__ = ["output_angle", "output_angle_symbolic", "FourBar", "FourFourBars", "IDENTICAL_TOL", "ROOT_TOL"]
@@ -407,8 +408,7 @@ class FourFourBars:
     def local_mobility(self, phi1: float, phi2: float, phi3: float, modes: Sequence[int],
                        rtol: float = 1e-6) -> int:
         """``3 - rank d(f1, f2)/d(phi1, phi2, phi3)`` at a solution (rank by SVD, relative ``rtol``)."""
-        s = np.linalg.svd(self.jacobian(phi1, phi2, phi3, modes), compute_uv=False)
-        return 3 - int(np.sum(s > rtol * max(s[0], 1e-300)))
+        return 3 - numerical_rank(self.jacobian(phi1, phi2, phi3, modes), rtol)
 
     # ------------------------------------------------------------ mechanisms
     def _pivots(self, phi1: float, phi2: float, phi3: float, modes: Sequence[int]) -> dict[str, tuple]:

@@ -11,10 +11,11 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from mobilitylab.core.kinematics import rotation
 from mobilitylab.mechanisms.couplings import (
     HomokineticCoupling,
-    Rx,
-    Rz,
+    E1,
+    E3,
     hooke_output_angle,
     shaft2_axis,
     sigma_normal,
@@ -105,7 +106,7 @@ class CouplingRenderer(FrameRenderer):
         left += self._flags(p1, float(x[0]), b)
 
         phi2h = float(hooke_output_angle(p1, b))
-        a = Rx(p1) @ np.array([0.0, 0.0, 0.9])
+        a = rotation(E1, p1) @ np.array([0.0, 0.0, 0.9])
         bb = 0.9 * (np.cos(phi2h) * np.array([-np.sin(b), np.cos(b), 0.0]) + np.sin(phi2h) * np.array([0, 0, 1.0]))
         right: list = [(np.array([[-L, 0, 0], [-0.8, 0, 0]]), dict(color=BODY_COLORS[1], lw=4)),
                        (np.array([0.8 * e2, L * e2]), dict(color=BODY_COLORS[2], lw=4))]
@@ -134,9 +135,9 @@ class CouplingRenderer(FrameRenderer):
         """A radial flag near each bearing (line and tip) showing the shaft's turning angle."""
         L = self.coupling.bearing
         base1 = np.array([-0.75 * L, 0, 0])
-        tip1 = base1 + Rx(phi1) @ np.array([0.0, 0.0, 0.8])
+        tip1 = base1 + rotation(E1, phi1) @ np.array([0.0, 0.0, 0.8])
         base2 = 0.75 * L * shaft2_axis(beta)
-        tip2 = base2 + Rz(beta) @ Rx(phi2) @ np.array([0.0, 0.0, 0.8])
+        tip2 = base2 + rotation(E3, beta) @ rotation(E1, phi2) @ np.array([0.0, 0.0, 0.8])
         out = []
         for base, tip, col in ((base1, tip1, BODY_COLORS[1]), (base2, tip2, BODY_COLORS[2])):
             out.append((np.array([base, tip]), dict(color=col, lw=3)))
