@@ -37,7 +37,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 import scipy.linalg
@@ -235,67 +235,175 @@ def _intersection_basis(spans: list[np.ndarray], D: int, rtol: float) -> np.ndar
     return vt[rank:]
 
 
+def _projectors(spans: list[np.ndarray], D: int) -> np.ndarray:
+    """``I - Q Q^T`` for each span (rows), batched over spans of equal size: shape ``(len(spans), D, D)``."""
+    out = np.empty((len(spans), D, D))
+    by_f: dict[int, list[int]] = {}
+    for i, S in enumerate(spans):
+        by_f.setdefault(S.shape[0], []).append(i)
+    for f, idx in by_f.items():
+        if f == 0:
+            out[idx] = np.eye(D)
+            continue
+        Q, _ = np.linalg.qr(np.stack([spans[i].T for i in idx]))      # (g, D, f)
+        out[idx] = np.eye(D) - Q @ np.swapaxes(Q, 1, 2)
+    return out
+
+
+_SCREEN = 1e-12
+"""A group whose summed projector has its smallest eigenvalue above this (times its number of
+end joints ``e``) has no common twist.
+
+The singular values of the stacked projectors ``M`` of :func:`_intersection_basis` are the
+square roots of the eigenvalues of ``M^T M = sum P_k`` (each ``P_k`` has norm 1, so
+``s_max <= sqrt(e)``); an eigenvalue above ``1e-12 e`` means a smallest singular value above
+``1e-6``, far above the rank threshold ``rtol * max(s_max, 1) <= 1e-9 sqrt(e)`` and far above
+the round-off of ``eigvalsh`` (about ``1e-16 e``).  The groups that pass this cheap screen get
+the exact test, batched."""
+
+
+def _block_rank(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape: tuple[int, int],
+                rtol: float) -> int:
+    """``numerical_rank`` of the sparse matrix ``(vals, (rows, cols))``, one connected block at a time.
+
+    The singular values of a matrix are those of its connected blocks (rows and
+    columns linked by nonzeros) together, so the rank is the number of block
+    singular values above ``rtol`` times the largest of them all.
+    """
+    import scipy.sparse as sps
+    from scipy.sparse.csgraph import connected_components
+
+    nr, nc = shape
+    if nr == 0:
+        return 0
+    B = sps.coo_matrix((np.ones(len(rows)), (rows, nr + cols)), shape=(nr + nc, nr + nc)).tocsr()
+    _, label = connected_components(B, directed=False)
+    row_label = label[:nr]
+    svals = []
+    M = sps.csr_matrix((vals, (rows, cols)), shape=shape)
+    for lab in np.unique(row_label):
+        r_idx = np.nonzero(row_label == lab)[0]
+        sub = M[r_idx]
+        c_idx = np.unique(sub.indices)
+        block = sub[:, c_idx].toarray()
+        svals.append(np.linalg.svd(block, compute_uv=False))
+    s = np.concatenate(svals)
+    if s.size == 0 or s.max() == 0.0:
+        return 0
+    return int(np.sum(s > rtol * s.max()))
+
+
 def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]],
           rtol: float) -> tuple[int, dict[str, int]]:
     """Idle freedoms: a body, or a chain of two-joint bodies, moving alone as one rigid piece.
 
-    Candidates are every body held by two or more joints and every run of
-    consecutive bodies that have exactly two joints each (the cylinder and piston
-    of a telescopic leg).  A candidate group can move on its own, rigidly,
-    with everything else standing still, with the twists common to the joints
-    that tie it to the rest.  The idle count is the rank of all these motions in
-    joint-rate space, so a motion found twice is counted once.
+    Candidates are every body held by two or more joints and every run of up
+    to eight consecutive bodies that have exactly two joints each (the cylinder
+    and piston of a telescopic leg).  A candidate group can move on its own,
+    rigidly, with everything else standing still, with the twists common to the
+    joints that tie it to the rest.  The idle count is the rank of all these
+    motions in joint-rate space, so a motion found twice is counted once.
+
+    The work grows linearly with the number of joints: the candidates are
+    screened in batches (:data:`_SCREEN`), and the motions, which live on the
+    few joints of their group, are ranked one connected block at a time
+    (:func:`_block_rank`).
     """
     D = mechanism.D
     pairs = mechanism.pairs
-    incident: dict[str, list[int]] = {b: [] for b in mechanism.bodies}
-    for k, p in enumerate(pairs):
-        incident[p.a].append(k)
-        incident[p.b].append(k)
-    ground = mechanism.ground
-    groups: list[tuple[str, ...]] = [(b,) for b, ks in incident.items() if b != ground and len(ks) >= 2]
+    m = len(pairs)
+    if m == 0:
+        return 0, {}
+    bodies = mechanism.bodies
+    bidx = {b: i for i, b in enumerate(bodies)}
+    pa = np.fromiter((bidx[p.a] for p in pairs), int, m)
+    pb = np.fromiter((bidx[p.b] for p in pairs), int, m)
+    incident: list[list[int]] = [[] for _ in bodies]
+    for k in range(m):
+        incident[pa[k]].append(k)
+        incident[pb[k]].append(k)
+    g = bidx[mechanism.ground]
+    spans = [p.twists * scale for p in pairs]
+    P = _projectors(spans, D)
+    candidates: list[tuple[tuple, tuple[int, ...], list[int]]] = []     # (order key, bodies, end joints)
+
+    def screen(ends: np.ndarray, group: Callable[[int], tuple[tuple, tuple[int, ...]]]) -> None:
+        """Keep the groups whose end joints (rows of ``ends``) share a twist, as
+        :func:`_intersection_basis` decides it: a cheap screen, then the exact test, batched."""
+        e = ends.shape[1]
+        for start in range(0, len(ends), 20000):
+            chunk = ends[start:start + 20000]
+            lam = np.linalg.eigvalsh(P[chunk].sum(axis=1))[:, 0]
+            maybe = np.nonzero(lam <= _SCREEN * e)[0]
+            if not maybe.size:
+                continue
+            s = np.linalg.svd(P[chunk[maybe]].reshape(len(maybe), e * D, D), compute_uv=False)
+            ranks = np.sum(s > rtol * np.maximum(s[:, :1], 1.0), axis=1)
+            for i in maybe[ranks < D]:
+                candidates.append((*group(start + int(i)), ends[start + int(i)].tolist()))
+
+    singles = [i for i in range(len(bodies)) if i != g and len(incident[i]) >= 2]
+    by_e: dict[int, list[int]] = {}
+    for i in singles:
+        by_e.setdefault(len(incident[i]), []).append(i)
+    for e, members in sorted(by_e.items()):
+        screen(np.array([incident[i] for i in members], int).reshape(len(members), e),
+               lambda r, members=members: ((0, members[r]), (members[r],)))
     # runs of two-joint bodies: paths in the graph restricted to them
-    two = {b for b, ks in incident.items() if b != ground and len(ks) == 2}
-    nbrs = {b: [pairs[k].b if pairs[k].a == b else pairs[k].a for k in incident[b]] for b in two}
-    nbrs = {b: [c for c in cs if c in two] for b, cs in nbrs.items()}
-    seen: set[str] = set()
-    for start in sorted(two, key=mechanism.index):
-        if start in seen or len(nbrs[start]) == 2:
+    two = [len(ks) == 2 and i != g for i, ks in enumerate(incident)]
+
+    def other(k: int, i: int) -> int:
+        return int(pb[k] if pa[k] == i else pa[k])
+
+    nbrs = {i: [other(k, i) for k in incident[i] if two[other(k, i)]] for i in range(len(bodies)) if two[i]}
+    seen = np.zeros(len(bodies), bool)
+    for start in sorted(nbrs):                                        # bodies are in mechanism.index order
+        if seen[start] or len(nbrs[start]) == 2:
             continue
         run, prev, cur = [], None, start
-        while cur is not None and cur not in seen:
-            seen.add(cur)
+        while cur is not None and not seen[cur]:
+            seen[cur] = True
             run.append(cur)
-            nxt = [c for c in nbrs[cur] if c != prev and c not in seen]
+            nxt = [c for c in nbrs[cur] if c != prev and not seen[c]]
             prev, cur = cur, (nxt[0] if nxt else None)
-        for i in range(len(run)):
-            for j in range(i + 2, min(len(run), i + 8) + 1):
-                groups.append(tuple(run[i:j]))
-    col_of: dict[int, list[int]] = {}
-    for c, (k, _) in enumerate(columns):
-        col_of.setdefault(k, []).append(c)
-    vectors = []
-    per_group: dict[str, int] = {}
-    for group in groups:
-        members = set(group)
-        ends = [k for b in group for k in incident[b]
-                if not (pairs[k].a in members and pairs[k].b in members)]
-        if not ends:
+        if len(run) < 2:
             continue
-        basis = _intersection_basis([pairs[k].twists * scale for k in ends], D, rtol)
+        # the joint of run[i] towards run[i + 1]; the groups run[i:j] (2 <= j - i <= 8) leave
+        # through the other joint of run[i] and the other joint of run[j - 1]
+        link = [next(k for k in incident[run[i]] if other(k, run[i]) == run[i + 1]) for i in range(len(run) - 1)]
+        first = np.array([next(k for k in incident[run[i]] if k != link[i]) for i in range(len(run) - 1)])
+        last = np.array([next(k for k in incident[run[j]] if k != link[j - 1]) for j in range(1, len(run))])
+        for span in range(2, min(len(run), 8) + 1):
+            i = np.arange(len(run) - span + 1)
+            screen(np.column_stack([first[i], last[i + span - 2]]),
+                   lambda r, span=span, run=run: ((1, run[0], r, span), tuple(run[r:r + span])))
+    if not candidates:
+        return 0, {}
+    col_of: list[list[int]] = [[] for _ in range(m)]
+    for c, (k, _) in enumerate(columns):
+        col_of[k].append(c)
+    rows, cols, vals = [], [], []
+    nvec = 0
+    per_group: dict[str, int] = {}
+    candidates.sort(key=lambda c: c[0])                 # singles by body, then runs in order
+    for _, group, ends in candidates:
+        basis = _intersection_basis([spans[k] for k in ends], D, rtol)
         if basis.shape[0] == 0:
             continue
+        members = set(group)
         for t in basis:
-            q = np.zeros(len(columns))
             for k in ends:
-                S = (pairs[k].twists * scale).T                 # (D, f)
-                rel = t if pairs[k].b in members else -t        # twist of b relative to a
-                q[col_of[k]] = np.linalg.lstsq(S, rel, rcond=None)[0]
-            vectors.append(q)
-        per_group[" + ".join(group)] = basis.shape[0]
-    if not vectors:
+                rel = t if pb[k] in members else -t                   # twist of b relative to a
+                q = np.linalg.lstsq(spans[k].T, rel, rcond=None)[0]
+                rows.extend([nvec] * len(q))
+                cols.extend(col_of[k])
+                vals.extend(q)
+            nvec += 1
+        per_group[" + ".join(bodies[i] for i in group)] = basis.shape[0]
+    if not nvec:
         return 0, {}
-    total = numerical_rank(np.array(vectors), rtol)
+    total = _block_rank(np.asarray(rows), np.asarray(cols), np.asarray(vals, float),
+                        (nvec, len(columns)), rtol)
     return total, per_group
 
 
