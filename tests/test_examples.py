@@ -1,7 +1,9 @@
 """Every shipped example file, analysed through the command line exactly as a reader would.
 
-``python -m mobilitylab analyze FILE --json`` for each ``examples/*.json`` (key results asserted),
-and for each ``examples/bad/*.json`` exit status 2 with one line naming the joint and the field.
+The files are package data (``mobilitylab/mechanisms/example_files``, read through
+:mod:`mobilitylab.mechanisms.examples`). ``python -m mobilitylab analyze FILE --json`` for each good
+one (key results asserted), and for each ``bad/*.json`` exit status 2 with one line naming the joint
+and the field.
 """
 
 from __future__ import annotations
@@ -13,8 +15,10 @@ from pathlib import Path
 
 import pytest
 
+from mobilitylab.mechanisms import examples
+
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = ROOT / "examples"
+EXAMPLES = examples.path("planar_fourbar.json").parent
 
 # What each example must give (through the command line, --json).
 EXPECTED: dict[str, dict] = {
@@ -58,8 +62,19 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_every_example_file_has_expectations():
-    assert sorted(p.name for p in EXAMPLES.glob("*.json")) == sorted(EXPECTED)
+    assert sorted(p.name for p in EXAMPLES.glob("*.json")) == sorted(EXPECTED) == examples.names()
     assert sorted(p.name for p in (EXAMPLES / "bad").glob("*.json")) == sorted(BAD)
+    assert examples.names(bad=True) == [f"bad/{n}" for n in sorted(BAD)]
+
+
+def test_the_examples_are_package_data():
+    """The wheel ships them: pyproject.toml lists them as package data of mobilitylab.mechanisms."""
+    import tomllib
+
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    patterns = data["tool"]["setuptools"]["package-data"]["mobilitylab.mechanisms"]
+    rel = EXAMPLES.relative_to(ROOT / "mobilitylab" / "mechanisms").as_posix()
+    assert f"{rel}/*.json" in patterns and f"{rel}/bad/*.json" in patterns
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -81,8 +96,10 @@ def test_example_results(name):
 def test_report_text_matches_json(name):
     text = run_cli(str(EXAMPLES / name)).stdout
     result = json.loads(run_cli(str(EXAMPLES / name), "--json").stdout)
-    assert f"Grübler's formula (d = 0):         {result['grubler']}" in text
-    assert f"generic (rigid subsystems merged): {result['generic']}" in text
+    assert text.splitlines()[0].startswith(f"F = {result['finite']} (finite mobility: ")
+    assert f"Grübler count (no defect):               {result['grubler']}\n" in text
+    assert f"generic count (rigid subsystems merged): {result['generic']}\n" in text
+    assert f"instantaneous mobility (rank):           {result['instantaneous']}\n" in text
 
 
 @pytest.mark.parametrize("name", sorted(BAD))

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import Any, Iterable
 
 import numpy as np
@@ -95,9 +96,128 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
     return out
 
 
+def _plural(k: int, word: str) -> str:
+    return f"{k} {word}" if k == 1 else f"{k} {word}s"
+
+
+def _and(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _why(result: dict[str, Any]) -> str:
+    """Why the mobility differs from Grübler's count, or that it does not."""
+    g, d = result.get("grubler"), result.get("defect")
+    if g is None:
+        return ""
+    if d is None:
+        generic = result.get("generic")
+        if generic is not None and generic != g:
+            return f"Grübler says {g}, generic geometry of these joints gives {generic}"
+        return f"Grübler says {g}"
+    if d == 0:
+        return "Grübler's count is right: no dependent constraints"
+    rows = result.get("dependent_constraints")
+    if rows is None:
+        return f"Grübler says {g}, the defect d = {d} (dependent constraints not listed)"
+    loops = []
+    for row in rows:
+        m = re.match(r"loop (\d+)", row)
+        if m and m.group(1) not in loops:
+            loops.append(m.group(1))
+    parts = []
+    if rows:
+        where = (f" in loop {loops[0]}" if len(loops) == 1
+                 else f" in loops {_and(loops)}" if loops else "")
+        parts.append(f"{_plural(len(rows), 'dependent constraint')}{where}")
+    if d > len(rows):
+        parts.append(f"{_plural(d - len(rows), 'dependent constraint')} within joints "
+                     f"(their freedom exceeds the nominal f)")
+    return f"Grübler says {g}, the defect d = {d} comes from {' and '.join(parts)}"
+
+
+def _idle_words(result: dict[str, Any]) -> str:
+    idle = result.get("idle")
+    if not idle:
+        return ""
+    groups = result.get("idle_bodies") or {}
+    named = f": {_and([f'{g}' for g in groups])} {'turns' if len(groups) == 1 else 'turn'} alone" if groups else ""
+    return f"{_plural(idle, 'idle freedom')}{named}"
+
+
+def headline(result: dict[str, Any]) -> str:
+    """The first line of the report: ``F = ...``, what kind of mobility it is, and why.
+
+    ``F`` is the finite mobility where it is known, otherwise the instantaneous
+    (first-order, rank) mobility, otherwise the generic count (no geometry),
+    otherwise Grübler's count; the line says which, gives the verdict, explains a
+    difference from Grübler's count by the defect and its dependent
+    constraints, and names idle freedoms.
+
+    Parameters
+    ----------
+    result
+        The dict of :func:`analyze`.
+
+    Returns
+    -------
+    str
+        One line starting with ``F = ``.
+
+    Examples
+    --------
+    >>> from mobilitylab.mechanisms.catalogue import build
+    >>> print(headline(analyze(build("planar four-bar as spatial"))))
+    F = 1 (finite mobility: mobile; Grübler says -2, the defect d = 3 comes from 3 dependent constraints in loop 1)
+    >>> print(headline(analyze(build("shaky truss"))))  # doctest: +NORMALIZE_WHITESPACE
+    F = 0 (finite mobility: shaky, 1 first-order motion that does not extend; Grübler says 0,
+    the defect d = 1 comes from 1 dependent constraint in loop 3)
+    """
+    fin, inst, verdict = result.get("finite"), result.get("instantaneous"), result.get("verdict") or ""
+    why, idle = _why(result), _idle_words(result)
+    if fin is not None:
+        F = fin
+        if verdict.startswith("shaky") and inst is not None and inst > fin:
+            state = f"shaky, {_plural(inst - fin, 'first-order motion')} that {'does' if inst - fin == 1 else 'do'} not extend"
+        elif verdict.startswith("singular") and inst is not None:
+            state = f"singular, the rank changes here: {inst} first-order, {fin} finite"
+        else:
+            state = verdict.split(" (")[0] or "finite"
+        kind = f"finite mobility: {state}"
+    elif inst is not None:
+        F = inst
+        reason = verdict.removeprefix("unavailable: ").split(";")[0] if verdict else "not computed"
+        kind = f"instantaneous (first-order) mobility; finite mobility unavailable: {reason}"
+    elif result.get("generic") is not None:
+        F = result["generic"]
+        kind = "generic count; no geometry given, so no rank or finite analysis"
+        why = why if why != f"Grübler says {F}" else ""
+    else:
+        F = result.get("grubler")
+        kind = "Grübler count only"
+        why = ""
+    parts = [kind] + [p for p in (idle, why) if p]
+    return f"F = {F} ({'; '.join(parts)})"
+
+
 def report(result: dict[str, Any]) -> str:
-    """A readable multi-line report of :func:`analyze`'s result."""
-    lines = []
+    """A readable multi-line report of :func:`analyze`'s result, opening with :func:`headline`.
+
+    Examples
+    --------
+    >>> from mobilitylab.mechanisms.catalogue import build
+    >>> print(report(analyze(build("planar four-bar"))))
+    F = 1 (finite mobility: mobile; Grübler's count is right: no dependent constraints)
+    planar four-bar (planar, fixed body 'frame')
+      bodies n = 4, joints m = 4, sum of joint freedoms = 4
+      loops = m - n + 1 = 1 (single loop)
+      Grübler count (no defect):               1
+      generic count (rigid subsystems merged): 1
+      instantaneous mobility (rank):           1
+      defect d (rank count - Grübler count):   0
+      idle freedoms:                           0
+      finite (local) mobility:                 1 (mobile)
+    """
+    lines = [headline(result)]
     title = result["name"] or "mechanism"
     lines.append(f"{title} ({result['motion']}, fixed body {result['ground']!r})")
     lines.append(f"  bodies n = {result['bodies']}, joints m = {result['joints']}, "
@@ -105,16 +225,16 @@ def report(result: dict[str, Any]) -> str:
     lines.append(f"  loops = m - n + 1 = {result['loops']} ({result['topology']})")
 
     def show(label: str, key: str, extra: str = "") -> None:
-        if result[key] is not None:
-            lines.append(f"  {label:<34} {result[key]}{extra}")
+        if result.get(key) is not None:
+            lines.append(f"  {label:<40} {result[key]}{extra}")
 
-    show("Grübler's formula (d = 0):", "grubler")
-    show("generic (rigid subsystems merged):", "generic")
+    show("Grübler count (no defect):", "grubler")
+    show("generic count (rigid subsystems merged):", "generic")
     if result.get("rigid_subsystems"):
         for comp in result["rigid_subsystems"]:
             lines.append(f"    rigid subsystem: {', '.join(comp)}")
-    show("instantaneous (rank):", "instantaneous")
-    show("defect d:", "defect")
+    show("instantaneous mobility (rank):", "instantaneous")
+    show("defect d (rank count - Grübler count):", "defect")
     if result.get("dependent_constraints"):
         lines.append("    dependent constraints:")
         lines += [f"      {row}" for row in result["dependent_constraints"]]
@@ -122,10 +242,10 @@ def report(result: dict[str, Any]) -> str:
     if result.get("idle_bodies"):
         for group, k in result["idle_bodies"].items():
             lines.append(f"    {group}: {k}")
-    if result["finite"] is not None:
-        lines.append(f"  {'finite (local) mobility:':<34} {result['finite']} ({result['verdict']})")
-    elif result["verdict"]:
-        lines.append(f"  {'finite (local) mobility:':<34} {result['verdict']}")
+    if result.get("finite") is not None:
+        lines.append(f"  {'finite (local) mobility:':<40} {result['finite']} ({result['verdict']})")
+    elif result.get("verdict"):
+        lines.append(f"  {'finite (local) mobility:':<40} {result['verdict']}")
     for note in result["notes"]:
         lines.append(f"  note: {note}")
     return "\n".join(lines)
