@@ -710,3 +710,158 @@ def test_page_weight(docname: str, html_dir: Path):
     assert w["total"] <= PAGE_WEIGHT_LIMIT, (
         f"{docname} weighs {w['total'] / 1e6:.2f} MB (HTML {w['html'] / 1e6:.2f} MB + {w['files']} own files "
         f"{w['own_files'] / 1e6:.2f} MB), over {PAGE_WEIGHT_LIMIT / 1e6:.0f} MB")
+
+
+# --------------------------------------------------------------------------- book figures, code share, corrections
+
+BOOK_FIGURES = [f"4.{k}" for k in range(1, 13)]
+#: Largest share of a chapter page's visible text that may be code (visible input cells).
+MAX_CODE_SHARE = 0.2
+#: Pages whose visible code share is checked: every chapter (notebook) of the toc.
+CHAPTERS = [d for d in PAGES if source_of(d).suffix == ".ipynb"]
+
+
+def _offline_page(browser: Browser, base_url: str, problems: list[str]):
+    """A page in a fresh context that may load nothing from outside the site."""
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+
+    def route(r):
+        if r.request.url.startswith(base_url):
+            r.continue_()
+        else:
+            problems.append(f"request outside the site (blocked): {r.request.url}")
+            r.abort()
+
+    context.route("**/*", route)
+    return context, context.new_page()
+
+
+def _figure_pages(html_dir: Path) -> dict[str, list[str]]:
+    """Book figure number -> the chapter pages whose HTML has a caption naming it."""
+    found: dict[str, list[str]] = {n: [] for n in BOOK_FIGURES}
+    for doc in CHAPTERS:
+        html = (html_dir / (doc + ".html")).read_text(encoding="utf-8")
+        for n in BOOK_FIGURES:
+            if re.search(rf"cf\. Fig\. {re.escape(n)}(?!\d)", html):
+                found[n].append(doc)
+    return found
+
+
+@pytest.mark.parametrize("number", BOOK_FIGURES)
+def test_book_figure(number: str, browser: Browser, base_url: str, html_dir: Path):
+    """Fig. ``number`` of the book has a numbered figure whose caption names it, cited in the prose,
+    with its image loaded and shown at a size where its smallest label is at least 11 px."""
+    from mobilitylab.viz.book_figures import MIN_FONT_PT
+
+    pages = _figure_pages(html_dir)[number]
+    assert pages, f"no chapter has a figure whose caption says 'cf. Fig. {number} of the book'"
+    problems: list[str] = []
+    context, page = _offline_page(browser, base_url, problems)
+    try:
+        for doc in pages:
+            page.goto(base_url + doc + ".html", wait_until="load", timeout=60_000)
+            info = page.evaluate(
+                r"""async (n) => {
+                  const re = new RegExp('cf\\. Fig\\. ' + n.replace('.', '\\.') + '(?!\\d)');
+                  const figs = Array.from(document.querySelectorAll('article figure'))
+                    .filter(f => f.querySelector('figcaption') && re.test(f.querySelector('figcaption').textContent));
+                  const out = [];
+                  for (const f of figs) {
+                    const img = f.querySelector('img');
+                    if (img) { img.loading = 'eager'; img.scrollIntoView();
+                      if (!img.complete) await new Promise(r => { img.onload = r; img.onerror = r;
+                                                               setTimeout(r, 10000); }); }
+                    const num = f.querySelector('figcaption .caption-number');
+                    out.push({id: f.id, number: num ? num.textContent.trim() : null,
+                              natural: img ? img.naturalWidth : 0, shown: img ? img.clientWidth : 0,
+                              svg: img ? /\.svg$/.test(img.src) : false,
+                              cited: f.id ? document.querySelectorAll(
+                                'article a[href="#' + f.id + '"] .std-numref').length : 0});
+                  }
+                  return out;
+                }""",
+                number,
+            )
+            if not info:
+                problems.append(f"{doc}: the caption naming Fig. {number} is not in a <figure>")
+            for f in info:
+                where = f"{doc}#{f['id']}"
+                if not (f["number"] and re.match(r"^Fig\. [\d.]+$", f["number"])):
+                    problems.append(f"{where}: the figure is not numbered ({f['number']!r})")
+                if not f["cited"]:
+                    problems.append(f"{where}: no {{numref}} reference to the figure in the prose")
+                if not f["natural"]:
+                    problems.append(f"{where}: image not loaded")
+                    continue
+                if not f["svg"]:
+                    problems.append(f"{where}: not an SVG image")
+                smallest_px = MIN_FONT_PT * 4 / 3 * f["shown"] / f["natural"]
+                if smallest_px < 11:
+                    problems.append(f"{where}: shown at {f['shown']} of {f['natural']} px, so its "
+                                    f"smallest label is {smallest_px:.1f} px (< 11)")
+    finally:
+        context.close()
+    assert not problems, "\n".join(problems)
+
+
+@pytest.mark.parametrize("docname", CHAPTERS)
+def test_visible_code_share(docname: str, browser: Browser, base_url: str):
+    """Prose and pictures lead: visible code is at most a fifth of the visible text, and no
+    visible line of code is wider than the column (no horizontal scrollbar)."""
+    problems: list[str] = []
+    context, page = _offline_page(browser, base_url, problems)
+    try:
+        page.goto(base_url + docname + ".html", wait_until="load", timeout=60_000)
+        page.wait_for_load_state("networkidle", timeout=60_000)
+        m = page.evaluate(
+            r"""() => {
+              const art = document.querySelector('article');
+              const shown = e => e.checkVisibility({visibilityProperty: true, contentVisibilityAuto: false});
+              const len = t => t.replace(/\s+/g, '').length;
+              const inputs = Array.from(art.querySelectorAll('.cell_input')).filter(shown);
+              const wide = inputs.map(e => e.querySelector('pre')).filter(p => p && p.scrollWidth > p.clientWidth + 2)
+                .map(p => p.innerText.split('\n').reduce((a, b) => b.length > a.length ? b : a, ''));
+              return {code: inputs.reduce((s, e) => s + len(e.innerText), 0), text: len(art.innerText),
+                      cells: inputs.length, wide: wide};
+            }"""
+        )
+    finally:
+        context.close()
+    share = m["code"] / max(m["text"], 1)
+    print(f"{docname}: {m['cells']} open code cells, code {m['code']} of {m['text']} visible chars ({share:.1%})")
+    assert not problems, "\n".join(problems)
+    assert share <= MAX_CODE_SHARE, (f"{docname}: visible code is {share:.1%} of the visible text "
+                                     f"(> {MAX_CODE_SHARE:.0%}); fold checks and plumbing")
+    assert not m["wide"], f"{docname}: code lines wider than the column: {m['wide']}"
+
+
+def test_corrections_page(browser: Browser, base_url: str, html_dir: Path):
+    """The page listing the book's corrections of its source exists, and every entry links to the
+    place in a chapter that shows the evidence (the target page loads and holds the anchor)."""
+    doc = "book/corrections"
+    assert doc in PAGES, "book/corrections is not in _toc.yml"
+    problems: list[str] = []
+    context, page = _offline_page(browser, base_url, problems)
+    try:
+        page.goto(base_url + doc + ".html", wait_until="load", timeout=60_000)
+        entries = page.evaluate(
+            r"""() => Array.from(document.querySelectorAll('article section.correction-entry, '
+                                                    + 'article section[id^="corr-"]'))
+              .map(s => ({id: s.id, title: (s.querySelector('h2, h3') || s).textContent.trim().slice(0, 80),
+                          links: Array.from(s.querySelectorAll('a.reference.internal'))
+                            .map(a => a.href).filter(h => h.includes('#') && !h.includes('corrections.html'))}))"""
+        )
+        assert len(entries) >= 8, f"expected at least 8 corrections, found {len(entries)}: {entries}"
+        for e in entries:
+            if not e["links"]:
+                problems.append(f"{e['title']}: no link to the chapter that shows it")
+            for href in e["links"]:
+                url, anchor = href.split("#", 1)
+                r = page.goto(url, wait_until="load", timeout=60_000)
+                if r is None or r.status != 200:
+                    problems.append(f"{e['title']}: {url} does not load")
+                elif not page.evaluate("id => !!document.getElementById(id)", anchor):
+                    problems.append(f"{e['title']}: {href} has no target #{anchor}")
+    finally:
+        context.close()
+    assert not problems, "\n".join(problems)
