@@ -845,13 +845,14 @@ def test_corrections_page(browser: Browser, base_url: str, html_dir: Path):
     try:
         page.goto(base_url + doc + ".html", wait_until="load", timeout=60_000)
         entries = page.evaluate(
-            r"""() => Array.from(document.querySelectorAll('article section.correction-entry, '
-                                                    + 'article section[id^="corr-"]'))
-              .map(s => ({id: s.id, title: (s.querySelector('h2, h3') || s).textContent.trim().slice(0, 80),
+            r"""() => Array.from(document.querySelectorAll('article .admonition.correction-entry'))
+              .map(s => ({id: s.id, title: (s.querySelector('.admonition-title') || s).textContent.trim().slice(0, 80),
                           links: Array.from(s.querySelectorAll('a.reference.internal'))
                             .map(a => a.href).filter(h => h.includes('#') && !h.includes('corrections.html'))}))"""
         )
         assert len(entries) >= 8, f"expected at least 8 corrections, found {len(entries)}: {entries}"
+        if page.locator("article .admonition.correction-entry:not(.correction)").count():
+            problems.append("every entry uses the one correction style (class 'correction')")
         for e in entries:
             if not e["links"]:
                 problems.append(f"{e['title']}: no link to the chapter that shows it")
