@@ -722,17 +722,8 @@ CHAPTERS = [d for d in PAGES if source_of(d).suffix == ".ipynb"]
 
 
 def _offline_page(browser: Browser, base_url: str, problems: list[str]):
-    """A page in a fresh context that may load nothing from outside the site."""
-    context = browser.new_context(viewport={"width": 1280, "height": 900})
-
-    def route(r):
-        if r.request.url.startswith(base_url):
-            r.continue_()
-        else:
-            problems.append(f"request outside the site (blocked): {r.request.url}")
-            r.abort()
-
-    context.route("**/*", route)
+    """A page in a fresh offline context (see :func:`_offline_context`)."""
+    context = _offline_context(browser, base_url, problems)
     return context, context.new_page()
 
 
