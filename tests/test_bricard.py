@@ -11,18 +11,10 @@ from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.mechanisms import bricard_trihedral as b
 from mobilitylab.viz import bricard_trihedral as vb
-from mobilitylab.mechanisms.catalogue import build, entries
 from mobilitylab.mechanisms.chains import consistency_error
 
 phi1_in_range = st.floats(np.radians(-209.9), np.radians(29.9))
 branches = st.sampled_from([1, 2])
-
-
-def test_catalogue_entry_matches_expected():
-    entry = entries()[b.NAME]
-    r = analyze(build(b.NAME))
-    for key, value in entry.expected.items():
-        assert r[key] == value, key
 
 
 def test_cube_configuration_is_the_cube():

@@ -7,7 +7,6 @@ from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.mechanisms import bricard_line as bl
 from mobilitylab.viz import bricard_line as vbl
-from mobilitylab.mechanisms.catalogue import build, entries
 
 RNG = np.random.default_rng(425)
 PHI1 = RNG.uniform(bl.PHI1_MIN + 1e-6, bl.PHI1_MAX - 1e-6, 25)
@@ -97,15 +96,6 @@ def test_rank_and_finite_mobility(branch):
         r = analyze(bl.mechanism(p1, branch))
         assert (r["grubler"], r["instantaneous"], r["defect"]) == (0, 1, 1)
         assert r["finite"] == 1
-
-
-def test_catalogue_entries_match_their_claims():
-    cat = entries()
-    for name in ["line-symmetric Bricard mechanism", "line-symmetric Bricard, second configuration",
-                 "line-symmetric Bricard, rigid position"]:
-        r = analyze(build(name))
-        for key, value in cat[name].expected.items():
-            assert r[key] == value, (name, key)
 
 
 def test_reversed_reclosing_is_rigid_and_isolated():

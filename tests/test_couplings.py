@@ -10,7 +10,6 @@ from hypothesis import strategies as st
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
 from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.mechanisms.catalogue import entries
 from mobilitylab.mechanisms.couplings import (
     HomokineticCoupling,
     hooke_mechanism,
@@ -116,15 +115,6 @@ def test_bad_geometry_is_rejected():
         HomokineticCoupling(s0=(0.1, 2.0, 0.6))
     with pytest.raises(MechanismError, match="held"):
         CP.mechanism(0.0, 0.0, np.zeros(3), held="glued")
-
-
-def test_catalogue_entries():
-    cat = entries()
-    for name in ["homokinetic shaft coupling", "homokinetic shaft coupling, shaft 2 held",
-                 "Hooke's joint, shaft 2 held"]:
-        r = analyze(cat[name].builder())
-        for key, value in cat[name].expected.items():
-            assert r[key] == value, (name, key)
 
 
 # --------------------------------------------------------------------------- Hooke

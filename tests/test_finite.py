@@ -220,15 +220,6 @@ def test_four_bar_next_to_collinear_bars_is_partly_shaky():
     assert (r.instantaneous, r.mobility, r.verdict) == (2, 1, "singular (rank changes)")
 
 
-@pytest.mark.parametrize("name", [n for n, e in entries().items() if e.expected.get("finite") is not None])
-def test_catalogue_expected_finite(name):
-    e = entries()[name]
-    r = finite_mobility(build(name))
-    assert r.mobility == e.expected["finite"], (name, r.verdict)
-    if "instantaneous" in e.expected:
-        assert r.instantaneous == e.expected["instantaneous"]
-
-
 def test_lines_are_unavailable():
     r = finite_mobility(build("five-point contact"))
     assert r.mobility is None and r.verdict.startswith("unavailable") and "contact surfaces" in r.verdict

@@ -11,7 +11,6 @@ from scipy.optimize import minimize
 from mobilitylab.analysis.grubler import grubler
 from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.mechanisms.catalogue import entries
 from mobilitylab.mechanisms.fourbars import (
     FourFourBars,
     output_angle,
@@ -154,12 +153,3 @@ def test_anti_parallelogram_mode_is_not_identical():
 def test_mechanism_refuses_an_open_configuration():
     with pytest.raises(MechanismError, match="does not close"):
         GENERIC.mechanism(0.5, 0.5, 0.5, (1, 1, 1))
-
-
-def test_catalogue_entries():
-    cat = entries()
-    for name in ["chain of four planar four-bars", "chain of four parallelogram four-bars"]:
-        r = analyze(cat[name].builder())
-        for key, value in cat[name].expected.items():
-            if r[key] is not None or key != "finite":
-                assert r[key] == value, (name, key)

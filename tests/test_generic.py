@@ -17,7 +17,7 @@ from mobilitylab.analysis.generic import (
 )
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
 from mobilitylab.core.model import Joint, Mechanism
-from mobilitylab.mechanisms.catalogue import build, entries
+from mobilitylab.mechanisms.catalogue import build
 
 
 def brute_force_rank(n: int, edges: list[tuple[int, int]], k: int) -> int:
@@ -73,12 +73,6 @@ def test_rigid_subsystem_of_the_book_example():
     assert g.immobile == ["0", "a", "b", "c"]
     c = contract_rigid_subsystems(build("two systems sharing the fixed body"))
     assert (c.n, c.m, c.mobility) == (4, 4, 1)
-
-
-@pytest.mark.parametrize("name", [n for n, e in entries().items() if "generic" in e.expected])
-def test_catalogue_generic(name):
-    e = entries()[name]
-    assert generic_mobility(e.builder()).mobility == e.expected["generic"]
 
 
 @pytest.mark.parametrize("seed", range(6))

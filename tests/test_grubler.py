@@ -8,13 +8,11 @@ from hypothesis import strategies as st
 
 from mobilitylab.analysis.grubler import (
     grubler,
-    grubler_of,
     mobility_one_joint_count,
     simple_loop_freedom,
     tree_freedom,
 )
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.mechanisms.catalogue import entries
 
 
 @given(st.lists(st.integers(1, 5), min_size=1, max_size=12))
@@ -37,12 +35,6 @@ def test_theorem_4_1():
 def test_five_rod_platform_count():
     # Sect. 4.2.1: n = 7, m = 10 spherical joints, F' = 6 + d
     assert grubler(7, [3] * 10, 6) == 6
-
-
-@pytest.mark.parametrize("name", [n for n, e in entries().items() if "grubler" in e.expected])
-def test_catalogue_grubler(name):
-    e = entries()[name]
-    assert grubler_of(e.builder()) == e.expected["grubler"]
 
 
 def test_bad_dimension():

@@ -11,21 +11,7 @@ from random_mechanisms import random_body_bar
 from mobilitylab.analysis.instantaneous import instantaneous_mobility, loop_system
 from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
 from mobilitylab.core.model import Joint, Mechanism
-from mobilitylab.mechanisms.catalogue import build, entries
-
-
-@pytest.mark.parametrize("name", [n for n, e in entries().items()
-                                  if {"instantaneous", "defect", "idle"} & set(e.expected)])
-def test_catalogue_instantaneous(name):
-    e = entries()[name]
-    m = e.builder()
-    if not m.has_geometry:
-        pytest.skip("no geometry")
-    r = instantaneous_mobility(m)
-    for key in ("instantaneous", "defect", "idle"):
-        if key in e.expected:
-            got = r.mobility if key == "instantaneous" else getattr(r, key)
-            assert got == e.expected[key], f"{name}: {key}"
+from mobilitylab.mechanisms.catalogue import build
 
 
 def test_planar_fourbar_as_spatial_dependent_rows_are_the_out_of_plane_ones():

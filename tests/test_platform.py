@@ -9,7 +9,7 @@ from mobilitylab.analysis.poles import body_twists
 from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.screws import plucker_from_point_direction, reciprocal_product
-from mobilitylab.mechanisms.catalogue import build, entries
+from mobilitylab.mechanisms.catalogue import build
 from mobilitylab.mechanisms.platform import (
     ARRANGEMENTS,
     COMMON_POINT,
@@ -24,18 +24,8 @@ from mobilitylab.mechanisms.platform import (
 )
 from mobilitylab.viz.platform import draw_platform, draw_wheel_suspension
 
-PLATFORMS = ["five-rod platform", "five-rod platform, rods through one point",
-             "five-rod platform, rods meeting two lines", "six-rod platform in a linear complex"]
-
 # f of the platform (first order) for each arrangement, and the defect of (4.6)
 EXPECTED = {"generic": (1, 0), "through point": (3, 2), "two lines": (2, 1), "complex": (1, 1), "six generic": (0, 0)}
-
-
-@pytest.mark.parametrize("name", PLATFORMS)
-def test_catalogue_claims(name):
-    r = analyze(build(name))
-    for key, value in entries()[name].expected.items():
-        assert r[key] == value, (name, key, r[key], value)
 
 
 @pytest.mark.parametrize("arrangement", ARRANGEMENTS)

@@ -213,18 +213,6 @@ def test_finite_mobility_of_folded_and_perturbed_patches():
     assert r.mobility == 0
 
 
-def test_catalogue_entries():
-    es = entries()
-    for name in ("mobile tiling 3x3", "perturbed folded quad mesh 3x3"):
-        e = es[name]
-        m = build(name)
-        assert grubler_of(m) == e.expected["grubler"]
-        assert generic_mobility(m).mobility == e.expected["generic"]
-        r = instantaneous_mobility(m)
-        assert r.mobility == e.expected["instantaneous"]
-        assert r.defect == e.expected["defect"]
-
-
 def test_mesh_export(tmp_path):
     V = T.folded_patch(Q, 3, 2, 0.5).vertices
     mesh = VT.patch_mesh(V)

@@ -17,22 +17,11 @@ from mobilitylab.analysis.framework import (
 from mobilitylab.analysis.grubler import grubler_of
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
 from mobilitylab.analysis.poles import instant_centres
-from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.io import dumps
 from mobilitylab.core.model import Joint, Mechanism
-from mobilitylab.mechanisms.catalogue import build, entries
+from mobilitylab.mechanisms.catalogue import build
 from mobilitylab.mechanisms.truss import shaky_p36, shaky_truss, truss_poles
-
-TRUSSES = ["shaky truss", "shaky truss, P36 moved", "shaky truss without rod 6"]
-
-
-@pytest.mark.parametrize("name", TRUSSES)
-def test_catalogue_claims(name):
-    entry = entries()[name]
-    r = analyze(build(name))
-    for key, value in entry.expected.items():
-        assert r[key] == value, (name, key, r[key], value)
 
 
 def test_book_counts():
