@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
@@ -36,9 +37,15 @@ def test_relation_438_between_branches():
 
 
 def test_bounds():
-    assert np.isclose(np.sin(bl.PHI1_MIN), (1 - np.sqrt(3)) / 2)
+    # the book's bounds -21.5 deg and 201.5 deg, and the radicand of (4.37) changes sign exactly there
     assert round(np.degrees(bl.PHI1_MIN), 1) == -21.5 and round(np.degrees(bl.PHI1_MAX), 1) == 201.5
     assert abs(bl.radicand(bl.PHI1_MIN)) < 1e-12 and abs(bl.radicand(bl.PHI1_MAX)) < 1e-12
+    assert bl.radicand(bl.PHI1_MIN - 1e-6) < 0 < bl.radicand(bl.PHI1_MIN + 1e-6)
+    assert bl.radicand(bl.PHI1_MAX + 1e-6) < 0 < bl.radicand(bl.PHI1_MAX - 1e-6)
+    root = brentq(bl.radicand, np.radians(-90), np.radians(0), xtol=1e-15)     # a root found, not the formula
+    assert root == pytest.approx(bl.PHI1_MIN, abs=1e-12)
+    assert bl.radicand(np.radians(90)) == pytest.approx(1.0)                  # s1 = 1: 1 + 2 * 1 * 0
+    assert bl.radicand(0.0) == pytest.approx(1.0) and bl.radicand(np.radians(-90)) == pytest.approx(-3.0)
     lo = np.degrees([bl.phi2_branch(bl.PHI1_MIN, k) for k in (1, 2)])
     hi = np.degrees([bl.phi2_branch(bl.PHI1_MAX, k) for k in (1, 2)])
     assert np.allclose(lo, 42.94, atol=0.01) and np.allclose(hi, -42.94, atol=0.01)
@@ -53,9 +60,9 @@ def test_bounds():
 @pytest.mark.parametrize("branch", [1, 2])
 def test_rates_439_match_finite_differences(branch):
     h = 1e-6
-    for p1 in PHI1[np.abs(PHI1 - bl.PHI1_MIN) > 0.05]:
-        if abs(p1 - bl.PHI1_MAX) < 0.05:
-            continue
+    inside = PHI1[(np.abs(PHI1 - bl.PHI1_MIN) > 0.05) & (np.abs(PHI1 - bl.PHI1_MAX) > 0.05)]
+    assert len(inside) >= 20                   # away from the turning points, where the rate blows up
+    for p1 in inside:
         fd = wrap(bl.phi2_branch(p1 + h, branch) - bl.phi2_branch(p1 - h, branch)) / (2 * h)
         assert abs(bl.phi2_rate(p1, branch, "ratio") - fd) < 1e-5 * max(1, abs(fd))
         assert abs(bl.phi2_rate(p1, branch, "closed") - fd) < 1e-5 * max(1, abs(fd))

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.optimize import minimize
+from scipy.spatial.transform import Rotation
 
 from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
@@ -26,7 +28,12 @@ from mobilitylab.viz.meshes import chain_meshes, export_meshes
 
 
 def random_chain(seed: int, n: int = 5) -> ChainConfiguration:
-    """An open serial chain of random revolute joints closed (inconsistently) by a last joint."""
+    """An open serial chain of random revolute joints closed by a last joint.
+
+    The rotations are built with scipy's ``Rotation.from_rotvec`` and the closing
+    joint read back with ``as_rotvec``, not with ``core.kinematics.rotation``, so that
+    :func:`consistency_error` (which uses it) is checked against another method.
+    """
     rng = np.random.default_rng(seed)
     local_axes = rng.normal(size=(n, 3))
     local_axes /= np.linalg.norm(local_axes, axis=1)[:, None]
@@ -36,13 +43,11 @@ def random_chain(seed: int, n: int = 5) -> ChainConfiguration:
     for k in range(n - 1):
         u = rotations[-1] @ local_axes[k]
         axes.append(u)
-        rotations.append(rotation(u, angles[k]) @ rotations[-1])
-    # last joint: whatever rotation closes the loop, written as axis-angle
-    R = rotations[-1].T  # rotation of body 0 relative to body n-1 (fixed frame)
-    angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+        rotations.append(Rotation.from_rotvec(angles[k] * u).as_matrix() @ rotations[-1])
+    # last joint: the rotation of body 0 relative to body n-1 (fixed frame), as axis-angle
+    w = Rotation.from_matrix(rotations[-1].T).as_rotvec()
     axes.append(w / np.linalg.norm(w))
-    angles[-1] = angle
+    angles[-1] = np.linalg.norm(w)
     return ChainConfiguration(angles, np.array(rotations), np.array(axes), rng.normal(size=(n, 3)))
 
 
@@ -117,9 +122,24 @@ def test_body_plates_lie_on_the_axes():
                 assert np.linalg.norm(np.cross(x - cfg.points[k], cfg.axes[k])) < 1e-12
 
 
+def _hull_distance(t1: np.ndarray, t2: np.ndarray) -> float:
+    """Distance of two triangles as a convex program over barycentric weights (scipy's SLSQP)."""
+    def f(z):
+        return float(np.sum((z[:3] @ t1 - z[3:] @ t2) ** 2))
+
+    cons = [{"type": "eq", "fun": lambda z: z[:3].sum() - 1}, {"type": "eq", "fun": lambda z: z[3:].sum() - 1}]
+    best = np.inf
+    for start in (np.full(6, 1 / 3), np.r_[1, 0, 0, 0, 1, 0], np.r_[0, 0, 1, 1, 0, 0]):
+        res = minimize(f, start, method="SLSQP", bounds=[(0, 1)] * 6, constraints=cons,
+                       options={"ftol": 1e-15, "maxiter": 500})
+        best = min(best, f(np.clip(res.x, 0, 1)))
+    return float(np.sqrt(max(best, 0.0)))
+
+
 @settings(max_examples=40)
 @given(st.integers(0, 10_000))
-def test_triangle_distance_matches_sampling(seed):
+def test_triangle_distance_matches_sampling_and_optimisation(seed):
+    """Two-sided: no sampled pair of points is closer, and a convex solver finds the same minimum."""
     rng = np.random.default_rng(seed)
     t1 = rng.normal(size=(3, 3))
     t2 = rng.normal(size=(3, 3)) + rng.normal(size=3) * 2
@@ -127,6 +147,16 @@ def test_triangle_distance_matches_sampling(seed):
     w = rng.dirichlet(np.ones(3), size=400)
     sampled = np.linalg.norm((w @ t1)[:, None] - (w @ t2)[None], axis=2).min()
     assert d <= sampled + 1e-9
+    assert d == pytest.approx(_hull_distance(t1, t2), abs=1e-5)
+
+
+def test_triangle_distance_by_hand():
+    t1 = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.]])
+    assert triangle_distance(t1, t1 + [0, 0, 0.3]) == pytest.approx(0.3)            # parallel faces
+    assert triangle_distance(t1, t1 + [2, 0, 0]) == pytest.approx(1.0)               # vertex (2,0) to (1,0)
+    edge = np.array([[1, 1, -1], [1, 1, 1], [3, 3, 0.]])                             # crosses above (0.5, 0.5)
+    assert triangle_distance(t1, edge) == pytest.approx(np.sqrt(0.5))
+    assert triangle_distance(t1, t1 + [0.2, 0.2, 0]) == 0.0                          # overlapping
 
 
 def test_triangle_intersection_cases():

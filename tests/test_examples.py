@@ -24,23 +24,23 @@ EXAMPLES = examples.path("planar_fourbar.json").parent
 EXPECTED: dict[str, dict] = {
     "planar_fourbar.json": {"motion": "planar", "bodies": 4, "joints": 4, "loops": 1, "grubler": 1,
                             "generic": 1, "instantaneous": 1, "defect": 0, "idle": 0, "finite": 1},
-    "slider_crank.json": {"motion": "planar", "bodies": 4, "joints": 4, "grubler": 1, "generic": 1,
+    "slider_crank.json": {"motion": "planar", "bodies": 4, "joints": 4, "loops": 1, "grubler": 1, "generic": 1,
                           "instantaneous": 1, "defect": 0, "idle": 0, "finite": 1},
     "watt_shared_pin.json": {"motion": "planar", "bodies": 6, "joints": 7, "loops": 2, "grubler": 1,
                              "generic": 1, "instantaneous": 1, "defect": 0, "finite": 1},
     "two_systems.json": {"motion": "planar", "bodies": 7, "joints": 9, "loops": 3, "grubler": 0,
                          "generic": 1, "instantaneous": 1, "defect": 1, "finite": 1,
                          "rigid_subsystems": [["0", "a", "b", "c"]]},
-    "fourbar_parallel_axes.json": {"motion": "spatial", "grubler": -2, "generic": 0, "instantaneous": 1,
+    "fourbar_parallel_axes.json": {"motion": "spatial", "bodies": 4, "joints": 4, "loops": 1, "grubler": -2, "generic": 0, "instantaneous": 1,
                                    "defect": 3, "finite": 1,
                                    "dependent_constraints": ["loop 1 (closed by joint 'C' (#3)): wx",
                                                              "loop 1 (closed by joint 'C' (#3)): wy",
                                                              "loop 1 (closed by joint 'C' (#3)): vz"]},
-    "spherical_fourbar.json": {"motion": "spherical", "grubler": 1, "generic": 1, "instantaneous": 1,
+    "spherical_fourbar.json": {"motion": "spherical", "bodies": 4, "joints": 4, "loops": 1, "grubler": 1, "generic": 1, "instantaneous": 1,
                                "defect": 0, "finite": 1},
-    "spatial_rssr.json": {"motion": "spatial", "sum_f": 8, "grubler": 2, "generic": 2, "instantaneous": 2,
+    "spatial_rssr.json": {"motion": "spatial", "bodies": 4, "joints": 4, "loops": 1, "sum_f": 8, "grubler": 2, "generic": 2, "instantaneous": 2,
                           "defect": 0, "idle": 1, "idle_bodies": {"coupler": 1}, "finite": 2},
-    "five_point_contact.json": {"motion": "spatial", "bodies": 2, "joints": 1, "sum_f": 1, "grubler": 1,
+    "five_point_contact.json": {"motion": "spatial", "bodies": 2, "joints": 1, "loops": 0, "sum_f": 1, "grubler": 1,
                                 "instantaneous": 1, "defect": 0, "finite": None},   # point contacts: see verdict
 }
 
@@ -87,9 +87,10 @@ def test_example_results(name):
         assert result[key] == value, f"{name}: {key} = {result[key]!r}, expected {value!r}"
     if result["finite"] is None:
         assert result["verdict"].startswith("unavailable: 'lines'"), result["verdict"]
-    # the defect is the gap between the rank count and Grübler's count
-    assert result["defect"] == result["instantaneous"] - result["grubler"]
-    assert result["loops"] == result["joints"] - result["bodies"] + 1
+    # counts by hand for every file (not the definition loops = m - n + 1 again)
+    assert {"bodies", "joints", "loops", "grubler", "defect"} <= set(EXPECTED[name]), name
+    # the defect (mobility - Grübler) against a second method: the dependent rows named by QR
+    assert result["defect"] == len(result["dependent_constraints"])
 
 
 @pytest.mark.parametrize("name", ["planar_fourbar.json", "two_systems.json"])
@@ -124,9 +125,9 @@ def test_every_planar_example_can_be_drawn():
     from mobilitylab.core.io import load
     from mobilitylab.viz.planar import artists, draw_planar_mechanism
 
-    for name, exp in EXPECTED.items():
-        if exp["motion"] != "planar":
-            continue
+    planar = [name for name, exp in EXPECTED.items() if exp["motion"] == "planar"]
+    assert len(planar) == 4
+    for name in planar:
         m = load(EXAMPLES / name)
         ax = draw_planar_mechanism(m)
         assert artists(ax, "pin"), name

@@ -12,17 +12,54 @@ from mobilitylab.analysis.grubler import (
     simple_loop_freedom,
     tree_freedom,
 )
+from mobilitylab.analysis.instantaneous import instantaneous_mobility
 from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.model import Joint, Mechanism
 
 
-@given(st.lists(st.integers(1, 5), min_size=1, max_size=12))
-def test_tree_formula_is_grubler_with_m_equal_n_minus_1(fs):
-    assert grubler(len(fs) + 1, fs, 6) == tree_freedom(fs) == sum(fs)
+@given(st.lists(st.integers(1, 5), min_size=1, max_size=12), st.sampled_from([3, 6]))
+def test_tree_formula_is_grubler_with_m_equal_n_minus_1(fs, D):
+    """(4.3) from (4.1)/(4.2): with m = n - 1 the D terms cancel, in the plane and in space."""
+    assert tree_freedom(fs) == grubler(len(fs) + 1, fs, D)
+
+
+def test_tree_formula_by_hand_and_by_rank():
+    assert tree_freedom([1] * 6) == 6                       # the six-axis robot arm of Sect. 4.1
+    assert tree_freedom([3, 2, 1]) == 6 and tree_freedom([1]) == 1
+    # a real tree R - U - S - C: the rank analysis (no loops) gives the same 1 + 2 + 3 + 2 = 8
+    m = Mechanism([Joint("R", ("0", "1"), point=(0, 0, 0), axis=(0, 0, 1)),
+                   Joint("U", ("1", "2"), point=(1, 0, 0), axes=[(1, 0, 0), (0, 1, 0)]),
+                   Joint("S", ("2", "3"), point=(1, 1, 0)),
+                   Joint("C", ("1", "4"), point=(0, 2, 0), axis=(0, 1, 0))])
+    assert tree_freedom([p.f for p in m.pairs]) == 8 == instantaneous_mobility(m).mobility
 
 
 @given(st.lists(st.integers(1, 2), min_size=2, max_size=12), st.integers(0, 3))
 def test_simple_loop_formula(fs, d):
-    assert simple_loop_freedom(fs, D=3, defect=d) == -3 + d + sum(fs) == grubler(len(fs), fs, 3, d)
+    """(4.4) is (4.2) with m = n."""
+    assert simple_loop_freedom(fs, D=3, defect=d) == grubler(len(fs), fs, 3, d)
+
+
+def test_simple_loop_formula_by_hand():
+    assert simple_loop_freedom([1, 1, 2], D=3) == 1           # a slider in a slot closing two pins: -3 + 4
+    assert simple_loop_freedom([1] * 6) == 0 and simple_loop_freedom([3, 3], D=6, defect=1) == 1
+    assert simple_loop_freedom([1] * 4, D=6) == -2            # the planar four-bar counted as spatial
+
+
+def test_grubler_by_hand():
+    """F = D (n - 1 - m) + d + sum f, each term moved on its own."""
+    assert grubler(4, [1] * 4, 3) == 1
+    assert grubler(5, [1] * 4, 3) == 4                        # one more free body: +3
+    assert grubler(4, [1] * 5, 3) == -1                       # one more joint of f = 1: -3 + 1
+    assert grubler(4, [1, 1, 1, 2], 3) == 2
+    assert grubler(4, [1] * 4, 3, defect=2) == 3
+    assert grubler(1, [], 6) == 0 and grubler(2, [], 6) == 6
+    assert grubler(4, [1] * 4) == -2                          # D = 6 is the default
+    assert isinstance(grubler(4, [1] * 4, 3, defect=1.0), int)
+    with pytest.raises(MechanismError, match="at least one body, got n = 0"):
+        grubler(0, [], 6)
+    with pytest.raises(MechanismError, match="D must be 6 or 3, got 2"):
+        mobility_one_joint_count(2)
 
 
 def test_theorem_4_1():

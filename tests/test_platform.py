@@ -86,8 +86,18 @@ def test_small_step_is_the_screw():
     # first-order agreement: the error shrinks in proportion to the step
     assert errors[1] < 0.2 * errors[0] and errors[2] < 0.2 * errors[1]
     assert errors[2] < 1e-3
-    st = platform_step(base, top, s, 1e-5)
-    assert np.isclose(st.screw.pitch, lc.screw_axis().pitch, rtol=1e-3)
+    # Chasles from the pose itself (not (4.7)): rotation axis n and angle of R, pitch d.n / angle,
+    # axis points c with (I - R) c = d - (d.n) n; it must be the axis (4.7) of the complex
+    st = platform_step(base, top, s, 1e-4)
+    R, d = st.pose[:3, :3], st.pose[:3, 3]
+    n = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    angle = np.arctan2(np.linalg.norm(n) / 2, (np.trace(R) - 1) / 2)
+    n /= np.linalg.norm(n)
+    c = np.linalg.lstsq(np.eye(3) - R, d - (d @ n) * n, rcond=None)[0]
+    axis = lc.screw_axis()
+    assert abs(abs(n @ axis.direction) - 1) < 1e-6
+    assert np.isclose((d @ n) / angle, axis.pitch, rtol=1e-3, atol=1e-6)
+    assert np.linalg.norm(np.cross(c - axis.point, axis.direction)) < 1e-3 * (1 + np.linalg.norm(c))
 
 
 @pytest.mark.parametrize("arrangement", ["through point", "two lines"])

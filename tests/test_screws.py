@@ -120,12 +120,19 @@ def test_translation_has_infinite_pitch():
         complex_axis([0, 0, 0], [1, 0, 0])
 
 
-def test_complex_axis_is_screw_axis():
+def test_complex_axis_of_a_known_screw():
+    """(4.7) against a screw built from its axis (b = r x n + p n, not (4.7)): axis foot point and pitch back."""
     rng = np.random.default_rng(5)
-    a, b = rng.normal(size=3), rng.normal(size=3)
-    u, p = complex_axis(a, b)
-    s = screw_axis_from_twist(np.concatenate([a, b]))
-    assert np.allclose(u, s.point) and np.isclose(p, s.pitch)
+    for _ in range(20):
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        foot = np.cross(n, rng.normal(size=3))          # a point of the axis at right angles to n: the foot
+        pitch, speed = rng.normal(), rng.uniform(0.2, 3)
+        t = twist_from_line(foot + rng.normal() * n, n, pitch=pitch, speed=speed)
+        u, p = complex_axis(t[:3], t[3:])
+        assert np.allclose(u, foot, atol=1e-12 * (1 + np.linalg.norm(foot))) and np.isclose(p, pitch)
+        s = screw_axis_from_twist(t)
+        assert np.allclose(s.point, foot) and np.isclose(s.pitch, pitch) and np.isclose(s.magnitude, speed)
 
 
 def test_five_generic_lines_give_one_complex():
@@ -145,8 +152,11 @@ def test_five_generic_lines_give_one_complex():
     basis = twists_reciprocal_to(np.array([wrench_from_line(r, n) for r, n in lines]))
     assert basis.shape == (1, 6)
     assert np.isclose(abs(basis[0] @ t), 1.0)
+    # the axis of (4.7): its points move along it, at pitch times the angular speed (Chasles)
     u, p = complex_axis(lc.a, lc.b)
-    assert np.allclose(u, lc.screw_axis().point) and np.isclose(p, lc.screw_axis().pitch)
+    velocity = lc.b + np.cross(lc.a, u)
+    assert np.allclose(velocity, p * lc.a, atol=1e-12 * np.linalg.norm(lc.b))
+    assert np.allclose(lc.screw_axis().point, u) and lc.screw_axis().pitch == pytest.approx(p)
 
 
 def test_catalogue_five_point_contact_entries():

@@ -21,7 +21,7 @@ from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.io import dumps
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.catalogue import build
-from mobilitylab.mechanisms.truss import shaky_p36, shaky_truss, truss_poles
+from mobilitylab.mechanisms.truss import TRUSS_P36_X, TRUSS_POINTS, shaky_truss, truss_poles
 
 
 def test_book_counts():
@@ -35,15 +35,42 @@ def test_book_counts():
     assert (r.mobility, r.defect) == (0, 0)
 
 
+def _p13_from_velocities() -> np.ndarray:
+    """P13 of the truss without rod 6 from its motion, not from lines: bodies 1 and 3 turn about
+    P10 and P30 with rates w1, w3, so their common point has w1 (p - P10) = w3 (p - P30)."""
+    m = shaky_truss(rod6=False)
+    r = instantaneous_mobility(m)
+    assert r.mobility == 1
+    q = r.motions[:, 0]
+    rate = {m.pairs[k].label: q[c] for c, (k, _) in enumerate(r.system.columns) if not m.pairs[k].shared}
+    w1, w3 = rate["joint 'P10' (#1)"], rate["joint 'P30' (#3)"]
+    P10, P30 = np.array(TRUSS_POINTS["P10"]), np.array(TRUSS_POINTS["P30"])
+    return (w1 * P10 - w3 * P30) / (w1 - w3)
+
+
 def test_p13_on_rod6_line():
+    """The book's shakiness condition with P13 found independently of the construction that placed P36."""
+    p13 = _p13_from_velocities()
     P = truss_poles()
-    p13 = P["P13"][:2] / P["P13"][2]
-    p16, p36 = np.array([1.4, 0.8]), shaky_p36()
+    assert np.allclose(p13, P["P13"][:2] / P["P13"][2], rtol=1e-9)          # the three-centre construction
+    assert np.allclose(instant_centres(shaky_truss(rod6=False)).pole("1", "3").xy, p13, rtol=1e-9)
+    p16 = np.array(TRUSS_POINTS["P16"])
+    p36 = np.array(shaky_truss().joints[-1].point)
+    assert p36[0] == TRUSS_P36_X
     d1, d2 = p36 - p16, p13 - p16
-    assert abs(d1[0] * d2[1] - d1[1] * d2[0]) < 1e-12
-    # and the same pole by the general construction on the truss without rod 6
-    q = instant_centres(shaky_truss(rod6=False)).pole("1", "3")
-    assert np.allclose(q.xy, p13)
+    assert abs(d1[0] * d2[1] - d1[1] * d2[0]) < 1e-9 * np.linalg.norm(d1) * np.linalg.norm(d2)
+    # moved off the line, P36 is no longer collinear, and the truss is rigid
+    q36 = np.array(shaky_truss(offset=0.3).joints[-1].point)
+    d1 = q36 - p16
+    assert abs(d1[0] * d2[1] - d1[1] * d2[0]) == pytest.approx(0.3 * np.linalg.norm(d2), rel=1e-9)
+
+
+def test_p13_by_hand():
+    """P13 lies on the ground line P10 P30 (y = 0), at x = -3.789, worked by hand from TRUSS_POINTS:
+    P12 = (y = -x/5.2) meets (y = x + 1) = (-0.8387, 0.1613); P23 = (slope 5/24 through P20) meets
+    (slope -1/2.2 through P245) = (8.1268, 0.6514);
+    the line P12 P23 (slope 0.05467) meets y = 0 at x = -0.8387 - 0.1613 / 0.05467 = -3.789."""
+    assert np.allclose(_p13_from_velocities(), [-3.789, 0.0], atol=5e-4)
 
 
 def test_small_offsets_still_rigid():
@@ -59,7 +86,9 @@ def test_maxwell_equals_grubler():
         fr = framework_mobility(fw)
         r = instantaneous_mobility(m)
         assert fr.mechanisms == r.mobility and fr.self_stresses == r.rows - r.rank, m.name
-        assert fr.mechanisms - fr.self_stresses == fr.maxwell
+        # Maxwell's count by hand (2 j - 3 - b), against the loop-matrix ranks (Maxwell-Calladine)
+        j, b = fw.nodes.shape[0], len(fw.bars)
+        assert fr.maxwell == 2 * j - 3 - b == r.mobility - (r.rows - r.rank), m.name
 
 
 def test_truss_counts():
@@ -86,21 +115,24 @@ def test_self_stress_rod_forces_agree_with_framework():
 
 
 def test_self_stress_is_in_equilibrium():
-    """With the load of pair (a, b) acting on b, every body is in equilibrium."""
+    """With the load of pair (a, b) acting on b, every moving body is in equilibrium (shared pin included)."""
     m = shaky_truss()
     s = instantaneous_mobility(m).self_stresses[0]
-    for body in ["1", "3", "6", "4"]:
+    assert set(s) == {p.key for p in m.pairs}
+    for body in ["1", "2", "3", "4", "5", "6"]:
         total = np.zeros(3)
+        touching = 0
         for p in m.pairs:
-            if len(m.joints[p.index].bodies) > 2:
-                continue                       # label shared by two pairs
             if p.b == body:
-                total += s[p.label]
+                total += s[p.key]
+                touching += 1
             elif p.a == body:
-                total -= s[p.label]
-        if body == "4":
-            continue                           # rod 4 touches the shared pin
+                total -= s[p.key]
+                touching += 1
+        assert touching >= 2, body
         assert np.allclose(total, 0, atol=1e-9), body
+    # and the stress is not zero: the rods 2, 4, 5, 6 carry it
+    assert max(np.max(np.abs(v)) for v in s.values()) == pytest.approx(1.0)
 
 
 def test_framework_rejects():
