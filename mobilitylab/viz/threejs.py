@@ -679,10 +679,10 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
     ``dphi_2/dphi_1`` at the chosen ``beta``.
     """
     from mobilitylab.mechanisms.couplings import (
+        E1,
+        E3,
         M0,
         HomokineticCoupling,
-        Rx,
-        Rz,
         hooke_output_angle,
         hooke_ratio,
         shaft2_axis,
@@ -759,15 +759,15 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
             Rs[f, 0] = np.eye(3)
             for k in ("1", "2", "3", "4"):
                 Rs[f, int(k)], ts[f, int(k)] = T[k]
-            Rs[f, 5] = Rz(b)                                  # the frame's bearing of shaft 2
-            Rs[f, 6] = Rz(b / 2)                              # the bisecting plane Sigma
+            Rs[f, 5] = rotation(E3, b)                        # the frame's bearing of shaft 2
+            Rs[f, 6] = rotation(E3, b / 2)                    # the bisecting plane Sigma
             ph = float(hooke_output_angle(a, b))
-            R1, R2 = Rx(a), Rz(b) @ Rx(ph)
+            R1, R2 = rotation(E1, a), rotation(E3, b) @ rotation(E1, ph)
             arm_a, arm_b = R1 @ [0, 0, 1.0], R2 @ [0, 1.0, 0]
             if abs(arm_a @ arm_b) > 1e-9:
                 raise MechanismError(f"Hooke's joint: the cross arms are not perpendicular at phi1 = {a_deg}")
             Rc = np.column_stack([np.cross(arm_b, arm_a), arm_b, arm_a])
-            for k, Rk in ((7, R1), (8, R2), (9, Rc), (10, np.eye(3)), (11, Rz(b))):
+            for k, Rk in ((7, R1), (8, R2), (9, Rc), (10, np.eye(3)), (11, rotation(E3, b))):
                 Rs[f, k], ts[f, k] = Rk, shift
             if not np.allclose(R2 @ [1.0, 0, 0], e2):
                 raise MechanismError("Hooke's joint: shaft 2 is off its axis")
