@@ -92,7 +92,7 @@ sphinx:
     nitpick_ignore_regex:
       - [py:class, "(numpy|np|numpy\\.typing|npt)(\\..*)?"]
       - [py:class, "(NDArray|ArrayLike|ndarray)(\\[.*\\])?"]
-      - [py:class, "(matplotlib|mpl|plt|ipywidgets|widgets|traitlets|sympy|sp|scipy|trimesh)(\\..*)?"]
+      - [py:class, "(matplotlib|mpl|plt|ipywidgets|widgets|traitlets|sympy|sp|scipy|trimesh|IPython)(\\..*)?"]
       - [py:class, "(optional|array_like|array-like|callable|mapping|sequence|iterable|default.*|shape.*|of|or)"]
-      - [py:(class|func|meth|obj|exc|data|mod|attr), "(numpy|matplotlib|ipywidgets|itertools|sympy|scipy|trimesh)\\..*"]
+      - [py:(class|func|meth|obj|exc|data|mod|attr), "(numpy|matplotlib|ipywidgets|itertools|sympy|scipy|trimesh|IPython)\\..*"]
       - [py:(class|func|obj|exc|mod), "(pathlib|os|io|json|typing|collections\\.abc|numbers|fractions|dataclasses|argparse|enum)(\\..*)?"]

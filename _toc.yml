@@ -16,5 +16,6 @@ chapters:
 - file: book/tilings
 - file: book/performance
 # --- back matter (keep last) ---
+- file: book/catalogue
 - file: book/api
 - file: book/bibliography

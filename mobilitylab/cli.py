@@ -99,7 +99,7 @@ def _entry_name(name: str | None) -> str:
 
 
 def catalogue_rows() -> list[dict]:
-    """One row per catalogue entry: name, motion, n, m and every count of :func:`analyze`.
+    """One row per catalogue entry: name, motion, n, m and every count of :func:`~mobilitylab.analysis.report.analyze`.
 
     Examples
     --------

@@ -89,3 +89,29 @@ def test_notebook_starts_with_one_title(path: Path):
             text = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
             titles += re.findall(r"(?m)^# .*$", _markdown_without_code(text))
     assert len(titles) == 1, f"exactly one `# ` title per notebook, found {titles}"
+
+
+def _public_modules() -> list[str]:
+    """Every public module of mobilitylab (no leading underscore, not __main__), layer packages included."""
+    package = ROOT / "mobilitylab"
+    out = []
+    for path in sorted(package.rglob("*.py")):
+        parts = list(path.relative_to(ROOT).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if any(p.startswith("_") for p in parts):
+            continue
+        out.append(".".join(parts))
+    return out
+
+
+def test_api_page_lists_every_public_module():
+    text = (BOOK / "api.md").read_text(encoding="utf-8")
+    listed = re.findall(r"^\.\. automodule:: (\S+)", text, flags=re.M)
+    assert len(listed) == len(set(listed)), "a module is listed twice in book/api.md"
+    missing = sorted(set(_public_modules()) - set(listed))
+    assert not missing, f"book/api.md lacks `.. automodule::` lines for {missing}"
+    unknown = sorted(set(listed) - set(_public_modules()))
+    assert not unknown, f"book/api.md lists modules that do not exist: {unknown}"
+    layers = [m.split(".")[1] for m in listed if m.count(".") == 1 and m != "mobilitylab.cli"]
+    assert layers == ["core", "analysis", "mechanisms", "viz", "notebook"], "one section per layer, in order"

@@ -14,13 +14,13 @@ degree of freedom is ``F = sum(f) - rank(A)`` and the defect of (4.1)/(4.2) is
 the others.  The left null space of ``A`` holds the *self-stresses*: wrenches
 that the joints can carry with no load applied.
 
-Rank decisions (:func:`numerical_rank`)
----------------------------------------
+Rank decisions (:func:`~mobilitylab.core.linalg.numerical_rank`)
+----------------------------------------------------------------
 Translational twist components are divided by the mechanism's length scale
 (:meth:`~mobilitylab.core.model.Mechanism.length_scale`), so that rotation and
 translation rows are of comparable size and scaling the whole mechanism does
 not change any decision.  A singular value counts as zero when it is at most
-``rtol * s_max`` with ``rtol = 1e-9`` by default (:data:`DEFAULT_RTOL`).
+``rtol * s_max`` with ``rtol = 1e-9`` by default (:data:`~mobilitylab.core.linalg.DEFAULT_RTOL`).
 Geometry given to about six significant digits, such as hand-typed
 coordinates, therefore still shows its exact dependencies; pass a larger
 ``rtol`` for measured, noisy geometry.

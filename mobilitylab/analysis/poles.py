@@ -26,8 +26,8 @@ positions.
 The poles of an actual first-order motion (from the rank analysis) are given
 by :func:`velocity_poles`, to check the construction.
 
-Tolerances
-----------
+Pole tolerances
+---------------
 Coordinates are divided by the mechanism's length scale and homogeneous
 vectors normalised to unit length; two points (or lines) count as equal, and
 three points as collinear, when the norm of the cross product (or the

@@ -161,7 +161,7 @@ def headline(result: dict[str, Any]) -> str:
     Returns
     -------
     str
-        One line starting with ``F = ``.
+        One line starting with ``F =``.
 
     Examples
     --------

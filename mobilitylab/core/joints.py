@@ -45,8 +45,8 @@ MOTIONS: dict[str, int] = {"spatial": 6, "planar": 3, "spherical": 3}
 PARALLEL_TOL = 1e-9
 """Two unit axes with ``|u1 x u2|`` below this are parallel (a universal joint needs them not to be)."""
 
-#: A twist basis constructor: ``basis(joint, where, center) -> (f, D)`` array of freedom twists.
-Basis = Callable[[Any, str, np.ndarray], np.ndarray]
+# A twist basis constructor, ``basis(joint, where, center) -> (f, D)`` array of freedom twists.
+_Basis = Callable[[Any, str, np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -104,7 +104,7 @@ class JointType:
     freedom: int | None
     required: tuple[str, ...]
     description: str
-    basis: Basis
+    basis: _Basis
     moves: Mapping[str, FieldMotion] = field(default_factory=dict)
     optional: tuple[str, ...] = ()
     count_field: str | None = None
@@ -270,7 +270,7 @@ def _spherical_revolute(joint: Any, where: str, center: np.ndarray) -> np.ndarra
     return u[None, :]
 
 
-def _given_twists(D: int) -> Basis:
+def _given_twists(D: int) -> _Basis:
     def basis(joint: Any, where: str, center: np.ndarray) -> np.ndarray:
         rows = [check_vector(t, D, where, f"twists[{k}]") for k, t in
                 enumerate(check_list(joint.twists, where, "twists"))]
@@ -327,7 +327,7 @@ _ENTRIES = [
 ]
 
 JOINTS: dict[tuple[str, str], JointType] = {(t.motion, t.name): t for t in _ENTRIES}
-"""The registry: ``(motion, type) -> JointType``."""
+"""The registry, ``(motion, type) -> JointType``."""
 
 GEOMETRY_FIELDS = ("point", "axis", "pitch", "axes", "normal", "lines", "twists")
 """Every geometry field a joint can have (the fields of :class:`~mobilitylab.core.model.Joint`)."""

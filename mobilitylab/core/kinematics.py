@@ -384,7 +384,7 @@ GROUPS: dict[str, MotionGroup] = {
     "spherical": MotionGroup("spherical", 3, 3, exp_twist_spherical, rotation_vector, _spherical_adjoint,
                              lambda a, b: np.cross(np.asarray(a, float), np.asarray(b, float))),
 }
-"""The :class:`MotionGroup` of each motion type of :data:`mobilitylab.core.model.MOTIONS`."""
+"""The :class:`MotionGroup` of each motion type of :data:`mobilitylab.core.joints.MOTIONS`."""
 
 
 def group(motion: str) -> MotionGroup:

@@ -1,7 +1,7 @@
 """Screws: Plücker lines, twists, wrenches, their reciprocal product and the linear complex.
 
 Conventions (the same as :mod:`mobilitylab.core.model`)
---------------------------------------------------
+-------------------------------------------------------
 A *line* through the point ``r`` with unit direction ``n`` has the Plücker
 coordinates ``(n, r x n)`` (direction first, then its moment about the
 origin).  In the book's notation (Sect. 4.2.1 of Wittenburg's *Kinematics*)
@@ -38,7 +38,7 @@ Tolerances
 ----------
 Rank decisions divide the moment parts by a length scale (default: the largest
 distance of a line point from the origin, at least 1), then count singular
-values above ``rtol * s_max`` with ``rtol = 1e-9`` (:data:`DEFAULT_RTOL`, the
+values above ``rtol * s_max`` with ``rtol = 1e-9`` (:data:`~mobilitylab.core.linalg.DEFAULT_RTOL`, the
 same default as :mod:`mobilitylab.analysis.instantaneous`).  A twist is a pure
 translation when ``|omega| <= atol * |v|`` with ``atol = 1e-12``
 (:data:`TRANSLATION_ATOL`); its pitch is then ``inf``.

@@ -2,7 +2,7 @@
 
 The chapter "Analyse your own mechanism", the tests and the command line
 (``python -m mobilitylab examples``) read them from here, through
-:mod:`importlib.resources`, so they work with any installation (a wheel, an
+``importlib.resources``, so they work with any installation (a wheel, an
 editable install, a clone) and from any folder.  The files are package data in
 ``mobilitylab/mechanisms/example_files/``; the ones in ``bad/`` each hold one
 typical mistake.

@@ -14,9 +14,9 @@ Trusses and Grübler's formula
 -----------------------------
 A pin-jointed truss with ``j`` pins and ``b`` bars is statically determinate
 and rigid only if Maxwell's count holds: ``b = 2 j - 3`` for a free plane truss
-(:func:`maxwell_count`).  A planar mechanism of revolute joints in which every
+(:func:`~mobilitylab.analysis.framework.maxwell_count`).  A planar mechanism of revolute joints in which every
 body carries at least two pins *is* such a truss once every body is braced by
-``2 k - 3`` bars between its ``k`` pins (:func:`framework_from_mechanism`).
+``2 k - 3`` bars between its ``k`` pins (:func:`~mobilitylab.analysis.framework.framework_from_mechanism`).
 Counting ``sum k = m + j`` (a pin shared by ``p`` bodies is ``p - 1`` joints)
 gives
 
@@ -24,7 +24,7 @@ gives
 
 which is Grübler's (4.2) with all ``f_i = 1`` and ``d = 0``.  The geometric
 version is the Maxwell–Calladine rule ``mechanisms - self-stresses = 2 j - 3 - b``
-(:func:`framework_mobility`): ``F - d`` of the book.
+(:func:`~mobilitylab.analysis.framework.framework_mobility`): ``F - d`` of the book.
 
 Examples
 --------

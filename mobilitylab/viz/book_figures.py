@@ -39,7 +39,7 @@ __all__ = [
 ]
 
 FIGURE_WIDTH = 7.0
-"""Largest figure width (inches): 672 CSS px, the text column of the website."""
+"""Largest figure width in inches (672 CSS px, the text column of the website)."""
 
 MIN_FONT_PT = 10.0
 """Smallest font size (points) of any text in these figures (13.3 CSS px at natural size)."""

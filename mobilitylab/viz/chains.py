@@ -43,7 +43,7 @@ def draw_chain(ax: Any, config: ChainConfiguration, *, flap: float | Sequence[fl
     config
         The configuration.
     flap
-        Hinge lengths, as in :func:`body_plates`.
+        Hinge lengths, as in :func:`~mobilitylab.mechanisms.chains.body_plates`.
     axis_extra
         How far each drawn joint axis reaches beyond its hinge, on both sides.
     colors
@@ -96,7 +96,7 @@ class ChainRenderer(FrameRenderer):
     """A fast figure renderer for :func:`~mobilitylab.notebook.explorer.frame_explorer` and live sliders.
 
     ``renderer(**values)`` calls ``solve(**values)``; a
-    :class:`ChainConfiguration` is drawn (the first time the artists are
+    :class:`~mobilitylab.mechanisms.chains.ChainConfiguration` is drawn (the first time the artists are
     made, later only moved), together with a readout of all joint angles.  If
     ``solve`` returns ``None`` or raises :class:`~mobilitylab.core.errors.MechanismError`,
     the frame shows ``"cannot be assembled here"`` (with the error message)

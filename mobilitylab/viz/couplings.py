@@ -30,7 +30,7 @@ class CouplingRenderer(FrameRenderer):
 
     ``renderer(phi1=..., beta=...)`` (angles in degrees) returns one reused
     matplotlib figure: left the plane-symmetric coupling (closure solved by
-    :meth:`HomokineticCoupling.trace`, cached per shaft angle along
+    :meth:`~mobilitylab.mechanisms.couplings.HomokineticCoupling.trace`, cached per shaft angle along
     ``phi1_grid``), right Hooke's joint, each with a flag on both shafts and
     the output angle ``phi2`` printed.
 

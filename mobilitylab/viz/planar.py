@@ -368,9 +368,8 @@ def _draw_slider(sketch: _Sketch, joint: Any, p: np.ndarray) -> None:
     _rectangle(sketch, p, joint.axis, 0.05 * sketch.L, 0.03 * sketch.L, "slider")
 
 
-#: The drawn symbol of every planar joint type: ``symbol(sketch, joint, point)``.
-JOINT_SYMBOLS: dict[str, Callable[[_Sketch, Any, np.ndarray], None]] = {
-    "R": _draw_pin, "slot": _draw_slot, "P": _draw_slider}
+JOINT_SYMBOLS: dict[str, Callable[..., None]] = {"R": _draw_pin, "slot": _draw_slot, "P": _draw_slider}
+"""How each planar joint type is drawn, ``symbol(sketch, joint, point)``; a new planar joint type adds its symbol here."""
 
 
 def _draw_legend(ax: Any, groups: list[list[str]]) -> None:

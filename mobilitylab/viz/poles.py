@@ -30,7 +30,7 @@ def draw_poles(mechanism: Mechanism, result: PoleResult | None = None, ax: Any =
     mechanism
         A planar mechanism.
     result
-        From :func:`instant_centres` (computed when ``None``).
+        From :func:`~mobilitylab.analysis.poles.instant_centres` (computed when ``None``).
     ax
         Matplotlib axes (a new figure when ``None``).
     pairs

@@ -97,7 +97,7 @@ class FrameRenderer:
     :func:`~mobilitylab.notebook.explorer.frame_explorer` does, is harmless);
     every call of a subclass returns that same figure, valid until the next
     call.  A subclass makes its moving artists once, lists them in
-    :attr:`moving`, and per frame calls :meth:`show` with the readout text or
+    ``moving``, and per frame calls :meth:`show` with the readout text or
     :meth:`cannot_assemble` with the reason.
 
     Parameters
@@ -151,7 +151,7 @@ class FrameRenderer:
 
     @property
     def text(self) -> Any:
-        """The readout text (an alias of :attr:`readout`)."""
+        """The readout text (an alias of ``readout``)."""
         return self.readout
 
     def set_heading(self, text: str) -> None:

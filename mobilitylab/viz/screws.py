@@ -21,7 +21,7 @@ def draw_screw(axis: ScrewAxis | Sequence[float], ax: Any = None, *, center: Seq
     Parameters
     ----------
     axis
-        A :class:`ScrewAxis` or a twist.
+        A :class:`~mobilitylab.core.screws.ScrewAxis` or a twist.
     ax
         A 3-D axes (``projection='3d'``); a new figure is made when ``None``.
     center
