@@ -684,29 +684,19 @@ def test_view3d_in_jupyter(browser: Browser, tmp_path: Path):
     assert not problems, "in Jupyter:\n  " + "\n  ".join(problems)
 
 
-_REFERENCE = re.compile(r"""<(?:img|source|video|audio|embed|iframe)\b[^>]*?\bsrc=["']([^"']+)["']""", re.I)
+def _site_weight():
+    import importlib.util
 
-
-def page_weight(html_dir: Path, docname: str) -> dict:
-    """Bytes of a page's HTML plus the files it embeds that are its own (not the shared ``_static/``)."""
-    page = html_dir / (docname + ".html")
-    text = page.read_text(encoding="utf-8")
-    own = {}
-    for src in _REFERENCE.findall(text):
-        if src.startswith(("data:", "http:", "https:", "//")):
-            continue
-        path = (page.parent / src.split("#")[0].split("?")[0]).resolve()
-        if "_static" in path.relative_to(html_dir.resolve()).parts:
-            continue
-        own[str(path)] = path.stat().st_size if path.exists() else 0
-    return {"html": page.stat().st_size, "own_files": sum(own.values()), "files": len(own),
-            "total": page.stat().st_size + sum(own.values())}
+    spec = importlib.util.spec_from_file_location("site_weight", Path(__file__).resolve().parents[1] / "tools" / "site_weight.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 @pytest.mark.parametrize("docname", PAGES)
 def test_page_weight(docname: str, html_dir: Path):
     """No page with its own images and data is over 3 MB (the shared _static/ files are not counted)."""
-    w = page_weight(html_dir, docname)
+    w = _site_weight().page_weight(html_dir, docname)
     assert w["total"] <= PAGE_WEIGHT_LIMIT, (
         f"{docname} weighs {w['total'] / 1e6:.2f} MB (HTML {w['html'] / 1e6:.2f} MB + {w['files']} own files "
         f"{w['own_files'] / 1e6:.2f} MB), over {PAGE_WEIGHT_LIMIT / 1e6:.0f} MB")
