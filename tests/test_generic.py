@@ -16,6 +16,7 @@ from mobilitylab.analysis.generic import (
     generic_mobility,
 )
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
+from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.catalogue import build
 
@@ -104,3 +105,139 @@ def test_planar_grid_of_pins_matches_rank_at_random_points():
     r = instantaneous_mobility(m, self_stress=False)
     assert g.redundant > 0
     assert g.mobility == r.mobility
+
+
+# --------------------------------------------------------------------------- issue 11: exact for every joint type
+from mobilitylab.analysis.generic import (  # noqa: E402
+    COUNT_ONLY,
+    METHOD_MOLECULAR,
+    METHOD_TAY,
+    PRIME,
+    counting_theorem,
+    modular_generic,
+)
+from mobilitylab.core.io import mechanism_from_dict  # noqa: E402
+
+WEDGE = {"motion": "planar", "ground": "g", "joints": [
+    {"type": "P", "bodies": ["g", "w1"], "axis": [1, 0]},
+    {"type": "P", "bodies": ["w1", "w2"], "axis": [0.866, 0.5]},
+    {"type": "P", "bodies": ["w2", "g"], "axis": [0, 1]}]}
+SHARED_PIN = {"motion": "planar", "ground": "A", "joints": [
+    {"type": "R", "bodies": ["B", "A", "C"], "point": [0, 0]},
+    {"type": "R", "bodies": ["A", "C"], "point": [1, 0]}]}
+
+
+def double_banana(seed: int = 1) -> Mechanism:
+    """Two triangular bipyramids sharing both apexes; every bar a body, one ball pin per vertex."""
+    rng = np.random.default_rng(seed)
+    edges = []
+    for eq in (["a1", "a2", "a3"], ["b1", "b2", "b3"]):
+        edges += [(eq[i], eq[(i + 1) % 3]) for i in range(3)]
+        edges += [(x, "N") for x in eq] + [(x, "S") for x in eq]
+    vertices = sorted({v for e in edges for v in e})
+    joints = [Joint("S", tuple(a + b for a, b in edges if v in (a, b)), point=rng.normal(size=3).tolist(), name=v)
+              for v in vertices]
+    return Mechanism(joints, ground="a1a2")
+
+
+def test_wedge_of_three_planar_sliders_moves():
+    m = mechanism_from_dict(WEDGE)
+    g = generic_mobility(m)
+    assert g.mobility == 1 == instantaneous_mobility(m).mobility
+    assert g.rigid_subsystems == [] and g.method.startswith("exact rank mod p")
+    assert generic_mobility(m, method="count").mobility == 0       # what the count said
+
+
+def test_body_spinning_on_a_shared_pin():
+    m = mechanism_from_dict(SHARED_PIN)
+    g = generic_mobility(m)
+    assert g.mobility == 1 and g.rigid_subsystems == [["A", "C"]] and g.immobile == ["A", "C"]
+    assert counting_theorem(m) is None
+
+
+def test_double_banana_flexes():
+    m = double_banana()
+    assert m.n == 18                                         # 18 bars as bodies
+    g = generic_mobility(m)
+    assert g.mobility == 19 == instantaneous_mobility(m).mobility  # 18 idle spins of the bars + 1 flex
+    assert generic_mobility(m, method="count").mobility == 18
+
+
+SPATIAL_TYPES = ["R", "P", "H", "C", "U", "S", "E"]
+
+
+def _random_joint(kind: str, a: str, b: str, rng: np.random.Generator) -> Joint:
+    v = lambda: rng.normal(size=3).tolist()  # noqa: E731
+    geometry = {"R": dict(point=v(), axis=v()), "P": dict(axis=v()),
+                "H": dict(point=v(), axis=v(), pitch=float(rng.normal())), "C": dict(point=v(), axis=v()),
+                "U": dict(point=v(), axes=[v(), v()]), "S": dict(point=v()), "E": dict(normal=v())}[kind]
+    return Joint(kind, (a, b), **geometry)
+
+
+def _single_loops() -> list[tuple[str, ...]]:
+    def canon(seq):
+        k = len(seq)
+        return min(tuple(s[i:] + s[:i]) for s in (seq, seq[::-1]) for i in range(k))
+    return sorted({canon(list(s)) for k in (3, 4) for s in itertools.product(SPATIAL_TYPES, repeat=k)})
+
+
+def test_every_single_loop_of_three_or_four_spatial_joints():
+    loops = _single_loops()
+    assert len(loops) == 490
+    rng = np.random.default_rng(0)
+    counted_wrong = []
+    for kinds in loops:
+        k = len(kinds)
+        m = Mechanism([_random_joint(kinds[i], f"b{i}", f"b{(i + 1) % k}", rng) for i in range(k)])
+        truth = instantaneous_mobility(m).mobility          # random geometry: the generic value
+        assert generic_mobility(m).mobility == truth, kinds
+        if generic_mobility(m, method="count").mobility != truth:
+            counted_wrong.append("".join(kinds))
+    assert len(counted_wrong) == 16 and all("P" in w for w in counted_wrong)   # the issue's 16
+
+
+@pytest.mark.parametrize("name", sorted(entries()))
+def test_generic_never_exceeds_the_rank_mobility(name):
+    m = entries()[name].builder()
+    g = generic_mobility(m)
+    assert g.exact
+    if m.has_geometry and m.n < 300:
+        assert g.mobility <= instantaneous_mobility(m).mobility
+    if counting_theorem(m) is not None and m.n < 300:       # the count is a theorem here: both agree
+        assert modular_generic(m).mobility == g.mobility, name
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_pebble_theorem_cases_agree_with_the_exact_rank(seed):
+    rng = np.random.default_rng(300 + seed)
+    m = random_body_bar(rng, 7, extra=int(rng.integers(1, 8)))
+    assert counting_theorem(m) == METHOD_TAY
+    e = modular_generic(m, seed=seed)
+    g = generic_mobility(m)
+    assert e.mobility == g.mobility and e.rigid_subsystems == g.rigid_subsystems
+
+
+def test_methods_are_named_and_bounded():
+    assert generic_mobility(build("Bennett linkage")).method == METHOD_MOLECULAR
+    g = generic_mobility(build("Stewart platform (SPS legs)"))
+    assert g.method.startswith("exact rank mod p at random realisations (Schwartz-Zippel, error <= ")
+    assert 0 < g.error_bound < 1e-15 and PRIME == 2 ** 50 - 27
+    assert "lower bound" in COUNT_ONLY
+
+
+def test_too_large_for_the_exact_rank_falls_back_with_an_honest_label(monkeypatch):
+    import mobilitylab.analysis.generic as G
+    monkeypatch.setattr(G, "MAX_FRONT_WORK", 10)
+    g = generic_mobility(mechanism_from_dict(WEDGE))
+    assert not g.exact and g.method.startswith(COUNT_ONLY) and "too large" in g.method
+    with pytest.raises(MechanismError, match="too large"):
+        generic_mobility(mechanism_from_dict(WEDGE), method="exact")
+
+
+def test_helical_keeps_its_pitch_and_universal_its_meeting_axes():
+    # H-H-H-H loop and U-U loops: the exact rank equals the rank at random float geometry
+    rng = np.random.default_rng(5)
+    for kinds in (("H", "H", "H", "H"), ("U", "U", "S"), ("C", "U", "P")):
+        m = Mechanism([_random_joint(kinds[i], f"b{i}", f"b{(i + 1) % len(kinds)}", rng)
+                       for i in range(len(kinds))])
+        assert modular_generic(m).mobility == instantaneous_mobility(m).mobility

@@ -1,40 +1,128 @@
-"""Generic mobility: Grübler's count done right, with rigid subsystems found exactly.
+"""Generic mobility: the mobility for generic geometry of the given joint types and coincidences.
 
 Wittenburg warns (Sect. 4.1) that (4.1) and (4.2) give the true degree of
 freedom only if no subsystem has ``F <= 0``; every such subsystem must first be
-counted as one rigid body.  For generic geometry this rule has an exact,
-fast form.  Replace every joint of freedom ``f`` by ``D - f`` independent bars
-(constraints) between its two bodies.  By Tay's theorem :cite:`tay1984` a set
-of bars is independent for generic geometry exactly when every subset of
-``k`` bodies carries at most ``D (k - 1)`` of them; these sets are the
-independent sets of the union of ``D`` graphic matroids.  The ``(D, D)``
-pebble game of Lee and Streinu :cite:`lee2008pebble` finds a maximal
-independent set (its size is the generic rank ``r``) and the *rigid
-components*: maximal sets of bodies that the bars hold together rigidly.  Then
+counted as one rigid body.  :func:`generic_mobility` gives the degree of
+freedom that the mechanism has for *generic* geometry: every joint keeps its
+type and its coincidences (a pin shared by several bodies stays one point, the
+two axes of a ``U`` joint still meet, a ``P`` joint stays a pure translation, an
+``H`` joint keeps a pitch, a spherical mechanism keeps its centre), and
+everything else is in general position.  It is the instantaneous mobility
+(:mod:`mobilitylab.analysis.instantaneous`) of almost every realisation, idle
+freedoms included, and it never exceeds the instantaneous mobility of any
+realisation.  Two methods compute it, and :attr:`GenericResult.method` says
+which one did.
 
-.. math::  F_\\text{generic} = D\\,(n - 1) - r .
+Counting (the pebble game), only where a theorem makes it exact
+-------------------------------------------------------------------
+Replace every joint of freedom ``f`` by ``D - f`` bars (constraint lines)
+between its two bodies.  The ``(D, D)`` pebble game of Lee and Streinu
+:cite:`lee2008pebble` finds a largest set of bars with at most ``D (k - 1)``
+bars on every ``k`` bodies, and the rigid components; ``D (n - 1)`` minus its
+size is the *counted* mobility.  That count is the generic mobility exactly in
+these cases, and only in these:
 
-Contracting each rigid component to one body and applying Grübler's formula to
-what remains gives the same number (:func:`contract_rigid_subsystems`): this is
-the book's subsystem rule.
+* ``lines`` joints only (body-bar frameworks with generic bars): Tay's theorem
+  :cite:`tay1984`.
+* planar ``R`` joints, or spherical ``R`` joints, each joining two bodies: two
+  generic bars between two bodies of the plane meet in a point, so two bars
+  per joint *are* a pin at a generic point, and Tay's theorem in the plane
+  applies; the spherical case has the same loop matrix (generic vectors of
+  ``R^3``; central projection).  Label ``"pebble game (Tay)"``.
+* spatial ``R`` joints only, each joining two bodies (hinges on distinct, generic
+  lines), a hinge counting as five bars: the body-hinge theorem of Tay and
+  Whiteley (Tay 1989, Whiteley 1988), which also follows from the molecular
+  theorem of Katoh and Tanigawa (2011, *A proof of the molecular conjecture*,
+  Discrete Comput. Geom. 45); label ``"pebble game (molecular theorem)"``.
+* trees: no loops, so every joint's constraints are independent and the
+  joint freedoms add up.
 
-The game runs in ``O(n m)`` time in the worst case and far faster in
-practice, because every rigid component found is contracted into one vertex:
-a bar whose bodies already lie in one rigid component is rejected at once.
+The count is wrong elsewhere, and not only for special geometry: sliders have
+constraint moments at infinity (three planar sliders in a loop, a wedge,
+always move), the bars of a pin shared by several bodies all pass through one
+point, and ball joints give the double banana (every count satisfied, flexible
+for every realisation).
+
+The exact rank at random realisations, everywhere else
+-------------------------------------------------------
+Every joint gets random integer data of its type (points, axes, pitch,
+normal, line points and directions) and its freedom twists are formed from
+it by polynomials of degree at most 2 (``R``: ``(u, p x u)``; ``H``:
+``(u, p x u + h u)``; ``P``: ``(0, u)``; ``U``: two revolutes through one point;
+``S``: three rotations about one point; ``E``: ``(n, 0), (0, n x a), (0, n x b)``;
+``lines``: the constraint rows ``(p x d, d)``; ``twists``: random vectors; planar
+``R``: ``(1, y, -x)``; a shared pin uses one draw for all its bodies).  The
+constraint system ``t_b - t_a = S_j q_j`` (body twists ``t``, joint rates ``q``)
+is then solved over the prime field ``GF(p)``, :data:`PRIME` ``= 2^50 - 27``,
+exactly: each joint's rates are eliminated locally (its constraint rows
+``W_j (t_b - t_a) = 0`` span the annihilator of ``S_j``), then the bodies are
+eliminated one after another in breadth-first order (frontal Gauss-Jordan
+elimination; only the band of bodies that the rows still reach is stored).
+Every entry of the system is a polynomial of degree at most 2 in the random
+data, so every minor of size ``r`` has degree at most ``2 r``, and by the
+Schwartz-Zippel lemma the rank at one draw falls below the generic rank with
+probability at most ``2 R / p`` (``R`` the number of rows).  :data:`DRAWS`
+independent draws are taken and the largest rank kept: the error probability
+is at most ``(2 R / p)^DRAWS``.  Rigid subsystems come from the same
+computation: two bodies belong to one rigid subsystem when their twists agree
+in two random null vectors of every draw of the largest rank (a pair that is
+not generically rigid looks rigid in one such draw with probability at most
+``2 (R + D) / p + 1 / p^2``), which adds ``n^2 / 2`` times that to the stated
+bound.  :attr:`GenericResult.error_bound` is the total, and the method label
+quotes it.
+
+When the band of the elimination would exceed :data:`MAX_FRONT_ENTRIES`
+numbers (about 160 MB), the exact rank is not attempted: the pebble-game
+count is returned with a label that says it is only a lower bound of the
+generic mobility (the count's rank is an upper bound of every realisation's).
+
+The book's subsystem rule (:func:`contract_rigid_subsystems`): contracting each
+rigid subsystem to one body and applying Grübler's formula to what remains
+gives the counted mobility; it equals the generic mobility where counting is
+exact (above).
 
 Examples
 --------
 >>> from mobilitylab.mechanisms.catalogue import build
 >>> g = generic_mobility(build("two systems sharing the fixed body"))
->>> g.mobility, g.redundant
-(1, 1)
+>>> g.mobility, g.redundant, g.method
+(1, 1, 'pebble game (Tay)')
+
+A wedge of three planar sliders moves for every choice of directions:
+
+>>> from mobilitylab.core.model import Joint, Mechanism
+>>> wedge = Mechanism([Joint("P", ("g", "w1")), Joint("P", ("w1", "w2")), Joint("P", ("w2", "g"))],
+...                   motion="planar")
+>>> g = generic_mobility(wedge)
+>>> g.mobility, g.method.startswith("exact rank mod p")
+(1, True)
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.model import Mechanism
+
+PRIME = 2 ** 50 - 27
+"""The prime ``p`` of the exact rank (the largest prime below ``2^50``)."""
+
+DRAWS = 2
+"""Independent random realisations of the exact rank (the largest rank is kept)."""
+
+MAX_FRONT_ENTRIES = 20_000_000
+"""Largest frontal block (numbers) of the exact elimination (about 160 MB)."""
+
+MAX_FRONT_WORK = 200_000_000
+"""Largest estimated work (multiply-adds, about 2 s) of the frontal elimination; above it (or above
+:data:`MAX_FRONT_ENTRIES`) the count is returned, labelled as a lower bound."""
+
+METHOD_TAY = "pebble game (Tay)"
+METHOD_MOLECULAR = "pebble game (molecular theorem)"
+METHOD_TREE = "sum of joint freedoms (a tree: no loops)"
 
 
 @dataclass
@@ -44,20 +132,29 @@ class GenericResult:
     Attributes
     ----------
     mobility
-        Generic degree of freedom ``D (n - 1) - rank``.
+        Generic degree of freedom ``D (n - 1) - rank`` (idle freedoms included).
     rank
-        Number of independent constraints (generic rank).
+        Number of independent constraints (generic rank of the body-twist constraints).
     constraints
         Total number of nominal constraints ``sum(D - f_i)``.
     redundant
         ``constraints - rank``: constraints that are dependent for every
-        geometry (the generic part of the defect).
+        geometry of these joint types (the generic part of the defect).
     rigid_subsystems
         Rigid components with two or more bodies, as lists of body names (the
         component with the fixed body first, if it has one).
     immobile
         Bodies that cannot move relative to the fixed body (the fixed body's
         rigid component, the fixed body itself included).
+    method
+        How the value was found (module notes): ``"pebble game (Tay)"``,
+        ``"pebble game (molecular theorem)"``, ``"sum of joint freedoms (a tree:
+        no loops)"``, ``"exact rank mod p at random realisations
+        (Schwartz-Zippel, error <= ...)"``, or a labelled lower bound.
+    exact
+        True unless the method is the labelled lower bound.
+    error_bound
+        Probability bound of a wrong answer of the random method (0 for the others).
     """
 
     mobility: int
@@ -66,6 +163,29 @@ class GenericResult:
     redundant: int
     rigid_subsystems: list[list[str]] = field(default_factory=list)
     immobile: list[str] = field(default_factory=list)
+    method: str = METHOD_TAY
+    exact: bool = True
+    error_bound: float = 0.0
+
+
+def counting_theorem(mechanism: Mechanism) -> str | None:
+    """The method label when a theorem makes the pebble-game count exact, else ``None``.
+
+    >>> from mobilitylab.mechanisms.catalogue import build
+    >>> counting_theorem(build("planar four-bar")), counting_theorem(build("Bennett linkage"))
+    ('pebble game (Tay)', 'pebble game (molecular theorem)')
+    """
+    if mechanism.loops == 0:
+        return METHOD_TREE
+    types = {j.type for j in mechanism.joints}
+    shared = any(len(j.bodies) > 2 for j in mechanism.joints)
+    if shared:
+        return None
+    if mechanism.motion == "spatial" and types == {"lines"}:
+        return METHOD_TAY
+    if types == {"R"}:
+        return METHOD_MOLECULAR if mechanism.motion == "spatial" else METHOD_TAY
+    return None
 
 
 class PebbleGame:
@@ -243,18 +363,329 @@ class PebbleGame:
         return sorted(sorted(g) for g in self.members.values() if len(g) > 1)
 
 
-def generic_mobility(mechanism: Mechanism) -> GenericResult:
-    """Generic degree of freedom with rigid subsystems counted as one body.
+# --------------------------------------------------------------------------- arithmetic in GF(p)
+_PF = float(PRIME)
 
-    Parameters
-    ----------
-    mechanism
-        Any mechanism; its geometry is ignored.
 
-    Returns
-    -------
-    GenericResult
+def _mulmod(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a * b mod p`` elementwise for int64 arrays in ``[0, p)`` (float quotient, wrapping int64 product).
+
+    >>> int(_mulmod(np.array([PRIME - 1]), np.array([PRIME - 1]))[0])
+    1
     """
+    a, b = np.asarray(a, np.int64), np.asarray(b, np.int64)
+    q = np.floor(a.astype(np.float64) * b.astype(np.float64) / _PF).astype(np.int64)
+    with np.errstate(over="ignore"):
+        r = a * b - q * PRIME              # exact modulo 2^64; the true value lies in (-2p, 2p)
+    return r % PRIME
+
+
+def _matmul_mod(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A @ B mod p`` for small int64 matrices with entries in ``[0, p)``."""
+    out = np.zeros((A.shape[0], B.shape[1]), np.int64)
+    for s in range(0, A.shape[1], 4096):            # partial sums of < 2^12 terms below 2^62
+        part = _mulmod(A[:, s:s + 4096, None], B[None, s:s + 4096, :]).sum(axis=1)
+        out = (out + part % PRIME) % PRIME
+    return out
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product mod p of arrays of 3-vectors (last axis)."""
+    def m(i: int, j: int) -> np.ndarray:
+        return _mulmod(a[..., i], b[..., j])
+    return np.stack([(m(1, 2) - m(2, 1)) % PRIME, (m(2, 0) - m(0, 2)) % PRIME,
+                     (m(0, 1) - m(1, 0)) % PRIME], axis=-1)
+
+
+def _gauss_jordan(M: np.ndarray, ncols: int) -> tuple[np.ndarray, list[int], list[int]]:
+    """Gauss-Jordan elimination mod p on the first ``ncols`` columns of ``M`` (all rows reduced).
+
+    Returns the reduced matrix, the pivot columns and the pivot rows (in pivot order).
+    """
+    M = M.copy()
+    used = np.zeros(M.shape[0], bool)
+    pcols: list[int] = []
+    prows: list[int] = []
+    for c in range(ncols):
+        cand = np.flatnonzero((M[:, c] != 0) & ~used)
+        if cand.size == 0:
+            continue
+        i = int(cand[0])
+        M[i] = _mulmod(M[i], pow(int(M[i, c]), -1, PRIME))
+        f = M[:, c].copy()
+        f[i] = 0
+        nz = np.flatnonzero(f)
+        if nz.size:
+            row = M[i]
+            live = np.flatnonzero(row)
+            fz = f[nz]
+            q = np.floor(np.multiply.outer(fz.astype(np.float64) / _PF, row[live].astype(np.float64)))
+            with np.errstate(over="ignore"):
+                prod = np.multiply.outer(fz, row[live]) - q.astype(np.int64) * PRIME   # in (-2p, 2p)
+            sub = M[np.ix_(nz, live)] - prod
+            M[np.ix_(nz, live)] = sub % PRIME
+        used[i] = True
+        pcols.append(c)
+        prows.append(i)
+    return M, pcols, prows
+
+
+def _annihilator(S: np.ndarray) -> tuple[np.ndarray, int]:
+    """Rows ``W`` spanning ``{w : S w = 0}`` mod p, and ``rank(S)``: the constraint rows of a twist basis."""
+    f, D = S.shape
+    R, pcols, prows = _gauss_jordan(S, D)
+    free = [c for c in range(D) if c not in pcols]
+    W = np.zeros((len(free), D), np.int64)
+    for k, c in enumerate(free):
+        W[k, c] = 1
+        for r, pc in zip(prows, pcols):
+            W[k, pc] = (-R[r, c]) % PRIME
+    return W, len(pcols)
+
+
+# --------------------------------------------------------------------------- random realisations
+def _random_twists(motion: str, kind: str, f: int, rng: np.random.Generator) -> np.ndarray:
+    """Random twist basis (rows, mod p) of one joint of the given type: polynomial of degree <= 2."""
+    def r(*shape: int) -> np.ndarray:
+        return rng.integers(0, PRIME, size=shape, dtype=np.int64)
+    z3 = np.zeros(3, np.int64)
+    if motion == "spatial":
+        if kind in ("R", "H", "C"):
+            p, u = r(3), r(3)
+            m = _cross(p, u)
+            if kind == "H":
+                m = (m + _mulmod(r(1), u)) % PRIME
+            rows = [np.concatenate([u, m])]
+            if kind == "C":
+                rows.append(np.concatenate([z3, u]))
+            return np.array(rows)
+        if kind == "P":
+            return np.concatenate([z3, r(3)])[None, :]
+        if kind == "U":
+            p, U = r(3), r(2, 3)
+            return np.hstack([U, _cross(p[None, :], U)])
+        if kind == "S":
+            p = r(3)
+            E = np.eye(3, dtype=np.int64)
+            return np.hstack([E, _cross(p[None, :], E)])
+        if kind == "E":
+            n, ab = r(3), r(2, 3)
+            inplane = _cross(n[None, :], ab)
+            return np.vstack([np.concatenate([n, z3]), np.hstack([np.zeros((2, 3), np.int64), inplane])])
+    elif motion == "planar":
+        if kind in ("R", "slot"):
+            x, y = r(2)
+            rows = [np.array([1, y, (-x) % PRIME], np.int64)]
+            if kind == "slot":
+                rows.append(np.concatenate([[0], r(2)]))
+            return np.array(rows)
+        if kind == "P":
+            return np.concatenate([[0], r(2)])[None, :]
+    elif motion == "spherical" and kind == "R":
+        return r(1, 3)
+    if kind == "twists":
+        return r(f, 6 if motion == "spatial" else 3)
+    raise AssertionError((motion, kind))  # pragma: no cover - the model validates the types
+
+
+def _constraint_rows(mechanism: Mechanism, rng: np.random.Generator) -> tuple[list[np.ndarray], int, int]:
+    """Per pair the constraint rows ``W`` (mod p) of one random realisation.
+
+    Also returns the rows of the full system (``D`` per twist-type pair, one per
+    line) and the joint freedoms that the realisation lost (``f - rank S``).
+    """
+    motion = mechanism.motion
+    per_joint: dict[int, tuple[np.ndarray, int]] = {}
+    rows, lost = 0, 0
+    out = []
+    for pair in mechanism.pairs:
+        j = mechanism.joints[pair.index]
+        if pair.index not in per_joint:
+            if j.type == "lines":
+                k = len(j.lines)
+                p, d = rng.integers(0, PRIME, size=(2, k, 3), dtype=np.int64)
+                per_joint[pair.index] = (np.hstack([_cross(p, d), d]), 0)
+            else:
+                S = _random_twists(motion, j.type, pair.f, rng)
+                W, rk = _annihilator(S)
+                per_joint[pair.index] = (W, pair.f - rk)
+        W, lo = per_joint[pair.index]
+        out.append(W)
+        rows += len(j.lines) if j.type == "lines" else mechanism.D
+        lost += lo
+    return out, rows, lost
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def _frontal(mechanism: Mechanism, Ws: list[np.ndarray], order: list[str],
+             nulls: int, rng: np.random.Generator) -> tuple[int, np.ndarray | None]:
+    """Rank of ``W_j (t_b - t_a) = 0`` mod p by frontal elimination in ``order``; ``nulls`` random null vectors.
+
+    Returns the rank and the null vectors (shape ``(D * len(order), nulls)``, or ``None``).
+    """
+    D = mechanism.D
+    pos = {b: k for k, b in enumerate(order)}
+    nb = len(order)
+    by_lead: dict[int, list[tuple[np.ndarray, int | None, int | None]]] = {}
+    for pair, W in zip(mechanism.pairs, Ws):
+        if W.shape[0] == 0:
+            continue
+        pa, pb = pos.get(pair.a), pos.get(pair.b)
+        lead = min(x for x in (pa, pb) if x is not None)
+        by_lead.setdefault(lead, []).append((W, pa, pb))
+    carried = np.zeros((0, 0), np.int64)
+    rank = 0
+    steps: list[tuple[int, list[int], np.ndarray, int]] = []
+    for p in range(nb):
+        new = by_lead.get(p, [])
+        hi = p + max(1, carried.shape[1] // D) - 1 if carried.size else p
+        for W, pa, pb in new:
+            hi = max(hi, *(q for q in (pa, pb) if q is not None))
+        width = hi - p + 1
+        nnew = sum(W.shape[0] for W, _, _ in new)
+        if (carried.shape[0] + nnew) * D * width > MAX_FRONT_ENTRIES:
+            raise _TooLarge(f"the elimination front reaches {width} bodies")
+        block = np.zeros((carried.shape[0] + nnew, D * width), np.int64)
+        block[:carried.shape[0], :carried.shape[1]] = carried
+        r0 = carried.shape[0]
+        for W, pa, pb in new:
+            for neg, q in ((True, pa), (False, pb)):
+                if q is not None:
+                    sl = slice(D * (q - p), D * (q - p + 1))
+                    block[r0:r0 + W.shape[0], sl] = (block[r0:r0 + W.shape[0], sl]
+                                                     + ((-W) % PRIME if neg else W)) % PRIME
+            r0 += W.shape[0]
+        if block.shape[0] == 0:
+            steps.append((p, [], np.zeros((0, D * width), np.int64), width))
+            carried = np.zeros((0, 0), np.int64)
+            continue
+        R, pcols, prows = _gauss_jordan(block, D)
+        rank += len(pcols)
+        steps.append((p, pcols, R[prows], width))
+        rest = np.ones(R.shape[0], bool)
+        rest[prows] = False
+        carried = R[rest][:, D:]
+        carried = carried[np.any(carried != 0, axis=1)]
+        if carried.shape[0] > carried.shape[1]:               # dependent rows: keep a basis
+            Rc, _, pr = _gauss_jordan(carried, carried.shape[1])
+            carried = Rc[pr]
+        while carried.shape[1] > 0 and not np.any(carried[:, -D:]):
+            carried = carried[:, :-D]
+        if carried.shape[0] == 0:
+            carried = np.zeros((0, 0), np.int64)
+    if nulls == 0:
+        return rank, None
+    X = np.zeros((D * nb, nulls), np.int64)
+    for p, pcols, PR, width in reversed(steps):
+        free = [c for c in range(D) if c not in pcols]
+        X[D * p + np.array(free, int)] = rng.integers(0, PRIME, size=(len(free), nulls), dtype=np.int64)
+        if pcols:
+            rows = PR.copy()
+            rows[:, pcols] = 0                       # each pivot row: 1 at its pivot, 0 at the others
+            seg = X[D * p:D * (p + width)]
+            X[D * p + np.array(pcols, int)] = (-_matmul_mod(rows[:, :seg.shape[0]], seg)) % PRIME
+    return rank, X
+
+
+def _front_work(mechanism: Mechanism, order: list[str]) -> tuple[float, int]:
+    """Estimated multiply-adds and largest block (numbers) of :func:`_frontal` with this order."""
+    D = mechanism.D
+    pos = {b: k for k, b in enumerate(order)}
+    reach: dict[int, int] = {}
+    for pair in mechanism.pairs:
+        ps = [pos[x] for x in (pair.a, pair.b) if x in pos]
+        lead = min(ps)
+        reach[lead] = max(reach.get(lead, lead), max(ps))
+    work, biggest, hi = 0.0, 0, -1
+    for p in range(len(order)):
+        hi = max(hi, p, reach.get(p, p))
+        cols = D * (hi - p + 1)
+        rows = cols
+        work += D * rows * cols
+        biggest = max(biggest, rows * cols)
+    return work, biggest
+
+
+def _elimination_order(mechanism: Mechanism) -> list[str]:
+    """Non-fixed bodies in breadth-first order from a far body (a small band for chains and grids)."""
+    adj: dict[str, list[str]] = {b: [] for b in mechanism.bodies}
+    for p in mechanism.pairs:
+        adj[p.a].append(p.b)
+        adj[p.b].append(p.a)
+
+    def bfs(start: str) -> list[str]:
+        seen, queue = {start}, [start]
+        for x in queue:
+            for y in adj[x]:
+                if y not in seen:
+                    seen.add(y)
+                    queue.append(y)
+        return queue
+
+    far = bfs(mechanism.ground)[-1]
+    return [b for b in bfs(far) if b != mechanism.ground]
+
+
+def modular_generic(mechanism: Mechanism, draws: int = DRAWS, seed: int = 0) -> GenericResult:
+    """Generic mobility by the exact rank mod :data:`PRIME` at ``draws`` random realisations (module notes).
+
+    Raises :class:`MechanismError` when the elimination would exceed :data:`MAX_FRONT_ENTRIES`.
+
+    >>> from mobilitylab.core.model import Joint, Mechanism
+    >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar", ground="A")
+    >>> g = modular_generic(pin)
+    >>> g.mobility, g.rigid_subsystems
+    (1, [['A', 'C']])
+    """
+    D, n = mechanism.D, mechanism.n
+    order = _elimination_order(mechanism)
+    rng = np.random.default_rng(seed)
+    work, biggest = _front_work(mechanism, order)
+    if work > MAX_FRONT_WORK or biggest > MAX_FRONT_ENTRIES:
+        raise MechanismError(f"the exact generic rank is too large to compute here: {len(order)} bodies, "
+                             f"elimination work about {work:.1e} (limit {MAX_FRONT_WORK:.0e}), "
+                             f"largest front {biggest:.1e} numbers (limit {MAX_FRONT_ENTRIES:.0e})")
+    solve = _frontal
+    results = []
+    rows = 0
+    rates = sum(p.f for p in mechanism.pairs if mechanism.joints[p.index].type != "lines")
+    try:
+        for _ in range(draws):
+            Ws, rows, lost = _constraint_rows(mechanism, rng)
+            rank, X = solve(mechanism, Ws, order, 2, rng)
+            results.append((rank + rates - lost, X))     # rank of the full system of this draw
+    except _TooLarge as err:
+        raise MechanismError(f"the exact generic rank is too large to compute here ({err}; "
+                             f"limit {MAX_FRONT_ENTRIES:,} numbers)") from None
+    best = max(r for r, _ in results)
+    good = [X for r, X in results if r == best]
+    mobility = D * (n - 1) + rates - best
+    # rigid subsystems: bodies whose twists agree in every null vector of every best draw
+    sig: dict[tuple, list[str]] = {}
+    zero = tuple([0] * (D * 2 * len(good)))
+    keyed = {mechanism.ground: zero}
+    stacked = np.hstack(good)
+    for k, b in enumerate(order):
+        keyed[b] = tuple(stacked[D * k:D * (k + 1)].ravel().tolist())
+    for b in mechanism.bodies:
+        sig.setdefault(keyed[b], []).append(b)
+    comps = [g for g in sig.values() if len(g) > 1]
+    ground = mechanism.ground
+    comps.sort(key=lambda g: (ground not in g, mechanism.index(g[0])))
+    immobile = next((g for g in comps if ground in g), [ground])
+    per_draw = 2 * (rows + D) / PRIME
+    bound = (2 * rows / PRIME) ** len(good) + n * n / 2 * (per_draw ** len(good) + PRIME ** -2.0)
+    total = sum(max(p.constraints, 0) for p in mechanism.pairs)
+    rank = D * (n - 1) - mobility
+    return GenericResult(mobility=mobility, rank=rank, constraints=total, redundant=total - rank,
+                         rigid_subsystems=comps, immobile=list(immobile),
+                         method=f"exact rank mod p at random realisations (Schwartz-Zippel, error <= {bound:.0e})",
+                         exact=True, error_bound=bound)
+def _count(mechanism: Mechanism) -> GenericResult:
+    """The pebble-game count (exact only where :func:`counting_theorem` says so)."""
     D = mechanism.D
     n = mechanism.n
     game = PebbleGame(n, D)
@@ -276,6 +707,59 @@ def generic_mobility(mechanism: Mechanism) -> GenericResult:
                          redundant=total - rank, rigid_subsystems=comps, immobile=list(immobile))
 
 
+COUNT_ONLY = "pebble game count: a lower bound of the generic mobility, no theorem makes it exact here"
+"""Label of the count where it is not exact (asked for, or the exact rank too large)."""
+
+
+def generic_mobility(mechanism: Mechanism, method: str = "auto", seed: int = 0) -> GenericResult:
+    """Generic degree of freedom, idle freedoms included, with the rigid subsystems.
+
+    Parameters
+    ----------
+    mechanism
+        Any mechanism; its geometry is ignored (only joint types, bodies and
+        shared pins matter).
+    method
+        ``"auto"`` (default): the pebble game where a theorem makes it exact
+        (:func:`counting_theorem`), otherwise the exact rank mod p at random
+        realisations (module notes).  ``"exact"``: always the rank mod p.
+        ``"count"``: always the pebble game (labelled a lower bound where no
+        theorem applies).
+    seed
+        Seed of the random realisations.
+
+    Returns
+    -------
+    GenericResult
+        :attr:`~GenericResult.method` names the method and, for the random
+        one, the Schwartz-Zippel bound of its error probability.
+
+    Examples
+    --------
+    >>> from mobilitylab.core.model import Joint, Mechanism
+    >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar", ground="A")
+    >>> generic_mobility(pin).mobility, generic_mobility(pin, method="count").mobility
+    (1, 0)
+    """
+    if method not in ("auto", "exact", "count"):
+        raise MechanismError(f"method must be 'auto', 'exact' or 'count', got {method!r}")
+    theorem = counting_theorem(mechanism)
+    if method == "count" or (method == "auto" and theorem is not None):
+        out = _count(mechanism)
+        out.method = theorem or COUNT_ONLY
+        out.exact = theorem is not None
+        return out
+    try:
+        return modular_generic(mechanism, seed=seed)
+    except MechanismError as err:
+        if method == "exact":
+            raise
+        out = _count(mechanism)
+        out.method = f"{COUNT_ONLY} ({err})"
+        out.exact = False
+        return out
+
+
 @dataclass
 class ContractedCount:
     """Grübler's count after every rigid subsystem is merged into one body."""
@@ -293,7 +777,9 @@ def contract_rigid_subsystems(mechanism: Mechanism) -> ContractedCount:
     Joints inside a rigid subsystem disappear; joints between two subsystems
     remain.  Several joints that end up between the same two merged bodies are
     counted with their combined constraints, capped at ``D`` (a rigid
-    connection).  The resulting Grübler count equals the generic mobility.
+    connection).  The resulting Grübler count equals the generic mobility
+    where counting is exact (:func:`counting_theorem`); elsewhere it can be
+    smaller (the wedge of three sliders: count 0, generic mobility 1).
 
     >>> from mobilitylab.mechanisms.catalogue import build
     >>> c = contract_rigid_subsystems(build("two systems sharing the fixed body"))

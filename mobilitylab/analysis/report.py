@@ -42,7 +42,7 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
     -------
     dict
         Keys ``name, motion, ground, bodies, joints, sum_f, loops, topology,
-        grubler, generic, rigid_subsystems, instantaneous, defect, rank,
+        grubler, generic, generic_method, rigid_subsystems, instantaneous, defect, rank,
         dependent_constraints, self_stresses, idle, idle_bodies, finite,
         verdict, rtol, notes``; values that could not be had are ``None`` and
         ``notes`` says why.
@@ -58,7 +58,7 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
         "name": mechanism.name, "motion": mechanism.motion, "ground": mechanism.ground,
         "bodies": mechanism.n, "joints": mechanism.m, "sum_f": mechanism.sum_f,
         "loops": mechanism.loops, "topology": mechanism.topology,
-        "grubler": None, "generic": None, "rigid_subsystems": None,
+        "grubler": None, "generic": None, "generic_method": None, "rigid_subsystems": None,
         "instantaneous": None, "defect": None, "rank": None, "dependent_constraints": None,
         "self_stresses": None, "idle": None, "idle_bodies": None,
         "finite": None, "verdict": None, "rtol": rtol, "notes": [],
@@ -68,6 +68,7 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
     if "generic" in wanted:
         g = generic_mobility(mechanism)
         out["generic"] = g.mobility
+        out["generic_method"] = g.method
         out["rigid_subsystems"] = g.rigid_subsystems
     geometric = wanted & {"instantaneous", "idle", "finite"}
     if geometric and not mechanism.has_geometry:
@@ -230,6 +231,8 @@ def report(result: dict[str, Any]) -> str:
 
     show("Grübler count (no defect):", "grubler")
     show("generic count (rigid subsystems merged):", "generic")
+    if result.get("generic_method"):
+        lines.append(f"    generic method: {result['generic_method']}")
     if result.get("rigid_subsystems"):
         for comp in result["rigid_subsystems"]:
             lines.append(f"    rigid subsystem: {', '.join(comp)}")
