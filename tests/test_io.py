@@ -56,7 +56,7 @@ def test_missing_file(tmp_path):
 
 def test_non_finite_in_json_is_refused():
     text = json.dumps({"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, float("inf"), 0]}]})
-    with pytest.raises(MechanismError, match="non-finite"):
+    with pytest.raises(MechanismError, match="Infinity is not a JSON number"):
         loads(text)
 
 

@@ -272,7 +272,8 @@ def _spherical_revolute(joint: Any, where: str, center: np.ndarray) -> np.ndarra
 
 def _given_twists(D: int) -> _Basis:
     def basis(joint: Any, where: str, center: np.ndarray) -> np.ndarray:
-        rows = [check_vector(t, D, where, f"twists[{k}]") for k, t in
+        # each twist scaled to unit length before any rank decision (the span is what counts)
+        rows = [check_unit(t, D, where, f"twists[{k}]") for k, t in
                 enumerate(check_list(joint.twists, where, "twists"))]
         if len(rows) > D:
             raise MechanismError(f"{where}: field 'twists' holds {len(rows)} twists, at most {D} are possible")
