@@ -10,7 +10,7 @@ import pytest
 
 from mobilitylab.analysis.finite import LoopModel, finite_mobility, finite_motion
 from mobilitylab.analysis.instantaneous import instantaneous_mobility, loop_system
-from mobilitylab.analysis.report import analyze
+from mobilitylab.analysis.report import analyze, report
 from mobilitylab.analysis import finite as finite_mod
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.kinematics import group
@@ -18,7 +18,7 @@ from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.catalogue import build, entries
 
 ROOT = Path(__file__).resolve().parents[1]
-SHAKY = "shaky (infinitesimally mobile only)"
+SHAKY = "shaky"
 
 
 # --------------------------------------------------------------------------- mechanisms built here
@@ -209,7 +209,7 @@ def test_flat_parallelogram_is_a_bifurcation():
     """All four pins on a line: two first-order motions, but only one-parameter branches."""
     m = planar([("frame", "l1", (0, 0)), ("l1", "l2", (1, 0)), ("l2", "l3", (3, 0)), ("l3", "frame", (2, 0))])
     r = finite_mobility(m)
-    assert (r.instantaneous, r.mobility, r.verdict) == (2, 1, "singular (rank changes)")
+    assert (r.instantaneous, r.mobility, r.verdict) == (2, 1, "singular")
     assert max(r.path_ranks) > r.rank
 
 
@@ -217,7 +217,7 @@ def test_four_bar_next_to_collinear_bars_is_partly_shaky():
     m = planar([("frame", "c", (0, 0)), ("c", "k", (0.4, 0.8)), ("k", "r", (2.1, 1.3)), ("r", "frame", (2.5, 0)),
                 ("frame", "b1", (5, 0)), ("b1", "b2", (6, 0)), ("b2", "frame", (7, 0))])
     r = finite_mobility(m)
-    assert (r.instantaneous, r.mobility, r.verdict) == (2, 1, "singular (rank changes)")
+    assert (r.instantaneous, r.mobility, r.verdict) == (2, 1, "singular")
 
 
 def test_lines_are_unavailable():
@@ -415,7 +415,7 @@ NONCONVEX_QUAD = np.array([[0.0, 0.0], [2.0, 0.0], [0.8, 0.6], [0.0, 2.0]])
 def test_flat_tiling_is_a_bifurcation_of_mobility_one(N):
     """The folded family passes through the flat state (phi1 -> 0): finite mobility 1."""
     r = finite_mobility(flat_tiling(N))
-    assert (r.instantaneous, r.mobility, r.verdict) == (2 * N - 2, 1, "singular (rank changes)")
+    assert (r.instantaneous, r.mobility, r.verdict) == (2 * N - 2, 1, "singular")
     assert r.method == "slicing and continuation"
     assert max(r.path_ranks) > r.rank                    # the rank rises off the flat state
     assert max(s["k"] for s in r.slices if s["found"]) == 1
@@ -438,7 +438,7 @@ def test_flat_and_folded_at_zero_agree(seed):
     flat = finite_mobility(flat_tiling(3), seed=seed)
     fold0 = finite_mobility(T.patch_mechanism(T.folded_patch(T.DEFAULT_QUAD, 3, 3, 0.0).vertices), seed=seed)
     assert (flat.instantaneous, flat.mobility, flat.verdict) == (fold0.instantaneous, fold0.mobility,
-                                                                 fold0.verdict) == (4, 1, "singular (rank changes)")
+                                                                 fold0.verdict) == (4, 1, "singular")
 
 
 def test_folded_tiling_stays_mobile():
@@ -571,3 +571,92 @@ def test_trammel_with_the_rod_from_the_centre_of_a_circle_is_mobile_by_a_confirm
     assert (r.instantaneous, r.mobility, r.verdict, r.method) == (1, 1, "mobile", "slicing and continuation")
     hits = [s for s in r.slices if s["found"]]
     assert len(hits) == 1 and hits[0]["why"] is None and not hits[0].get("tangent_cone")
+
+
+# --------------------------------------------------------------------------- issue 11: one vocabulary, evidence
+from mobilitylab.analysis.finite import VERDICTS  # noqa: E402
+from mobilitylab.mechanisms.platform import platform_geometry, platform_on_rods  # noqa: E402
+
+
+def test_platform_on_six_generic_rods_is_rigid_with_six_idle_spins():
+    m = platform_on_rods(*platform_geometry("six generic"))
+    out = analyze(m)
+    assert (out["instantaneous"], out["idle"], out["finite"]) == (6, 6, 6)
+    assert (out["verdict"], out["finite_without_idle"], out["finite_idle"]) == ("rigid", 0, 6)
+    assert "rigid" in report(out) and "0 without the 6 idle" in report(out)
+
+
+def test_six_rods_in_a_linear_complex_are_shaky_not_singular():
+    out = analyze(build("six-rod platform in a linear complex"))
+    assert (out["instantaneous"], out["idle"], out["finite"], out["finite_without_idle"]) == (7, 6, 6, 0)
+    assert out["verdict"] == "shaky"
+
+
+def test_twists_joints_have_no_finite_mobility_and_say_why():
+    m = Mechanism([Joint("twists", ("g", "a"), twists=[[1, 0, 0]]), Joint("R", ("a", "b"), point=(1, 0)),
+                   Joint("R", ("b", "g"), point=(2, 1))], motion="planar")
+    r = finite_mobility(m)
+    assert r.mobility is None and r.verdict.startswith("unavailable: 'twists' joints state first-order")
+    assert r.evidence["argument"] == "none"
+
+
+@pytest.mark.parametrize("name", sorted(n for n, e in entries().items() if "finite" in e.expected))
+def test_verdict_never_contradicts_the_numbers(name):
+    out = analyze(entries()[name].builder())
+    if out["finite"] is None:
+        assert out["verdict"].startswith("unavailable")
+        return
+    assert out["verdict"] in VERDICTS
+    F1, f1 = out["instantaneous"] - out["idle"], out["finite_without_idle"]
+    assert f1 == out["finite"] - out["idle"]
+    expected = ("rigid" if F1 == 0 else "shaky" if f1 == 0 else "mobile" if f1 == F1 and out["verdict"] == "mobile"
+                else "singular")
+    assert out["verdict"] == expected, (name, out["verdict"], F1, f1)
+    assert out["finite_evidence"]["argument"]
+    json.dumps(out)                                          # JSON-ready, evidence included
+
+
+def test_evidence_names_its_argument():
+    e = analyze(build("Bennett linkage"))["finite_evidence"]
+    assert e["argument"] == "traced arc" and e["steps"] >= 1 and e["length"] > 0 and e["largest_residual"] < 1e-8
+    assert analyze(build("planar four-bar"))["finite_evidence"]["argument"].startswith("constant rank")
+    straight = planar([("frame", "b1", (0, 0)), ("b1", "b2", (1, 0)), ("b2", "frame", (2, 0))])
+    e = analyze(straight)["finite_evidence"]
+    assert e["argument"] == "prestress stability" and e["smallest_eigenvalue"] > 0 and len(e["stress"]) == 1
+    flat = analyze(build("chain of four parallelogram four-bars"))
+    assert flat["finite_evidence"]["argument"]
+    assert "evidence: " in report(analyze(build("Bennett linkage")))
+
+
+def test_tree_and_bridges_need_no_loop_analysis():
+    chain = Mechanism([Joint("R", (f"b{i}", f"b{i + 1}"), point=(i, 0)) for i in range(30)], motion="planar")
+    r = finite_mobility(chain)
+    assert (r.mobility, r.verdict, r.method, r.evidence["argument"]) == (30, "mobile", "no loops", "no loops")
+    # a four-bar hanging from a tree of five joints
+    joints = [Joint("R", (f"t{i}", f"t{i + 1}"), point=(i, 0)) for i in range(5)]
+    joints += [Joint("R", ("t5", "c"), point=(5, 0)), Joint("R", ("c", "k"), point=(5.4, 0.8)),
+               Joint("R", ("k", "r"), point=(7.1, 1.3)), Joint("R", ("r", "t5"), point=(7.5, 0))]
+    r = finite_mobility(Mechanism(joints, motion="planar", ground="t0"))
+    assert (r.mobility, r.verdict, r.evidence["free_joint_freedoms"]) == (6, "mobile", 5)
+
+
+def test_twenty_thousand_joint_chain_fully_analysed_under_one_gigabyte(tmp_path):
+    import subprocess
+    import sys
+
+    n = 20_000
+    data = {"motion": "planar", "joints": [{"type": "R", "bodies": [f"b{i}", f"b{i + 1}"], "point": [i % 100, i // 100]}
+                                           for i in range(n)]}
+    p = tmp_path / "chain.json"
+    p.write_text(json.dumps(data))
+    code = ("import resource, subprocess, sys, json\n"
+            "proc = subprocess.run([sys.executable, '-m', 'mobilitylab', 'analyze', sys.argv[1], '--json'],"
+            " capture_output=True, text=True, timeout=600)\n"
+            "print(json.dumps({'rc': proc.returncode, 'err': proc.stderr[-500:], 'out': proc.stdout,"
+            " 'rss_kb': resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}))\n")
+    res = json.loads(subprocess.run([sys.executable, "-c", code, str(p)], capture_output=True, text=True,
+                                    timeout=900).stdout)
+    assert res["rc"] == 0, res["err"]
+    out = json.loads(res["out"])
+    assert (out["generic"], out["instantaneous"], out["finite"], out["verdict"]) == (n, n, n, "mobile")
+    assert res["rss_kb"] < 1024 * 1024, res["rss_kb"]           # the documented budget: 1 GB

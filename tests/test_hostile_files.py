@@ -90,7 +90,7 @@ CASES = {
     "pitch of 1e10": ("pitch.json", _text({"joints": [
         {"type": "H", "bodies": ["g", "a"], "point": [0, 0, 0], "axis": [0, 0, 1], "pitch": 1e10},
         {"type": "S", "bodies": ["a", "g"], "point": [1, 0, 0]}]}), ["joints[0].pitch", "out of range"]),
-    "numbers as strings": ("strings.json", _point(["3", "0"]), ["joint #4", "'point'", "not strings"]),
+    "numbers as strings": ("strings.json", _point(["3", "0"]), ["joint #4", "'point' must be a list of 2 numbers"]),
     "numbers as booleans": ("bools.json", _point([True, 0]), ["joints[3].point[0]", "true"]),
     "pitch as a string": ("pitchstr.json", _text({"joints": [
         {"type": "H", "bodies": ["g", "a"], "point": [0, 0, 0], "axis": [0, 0, 1], "pitch": "0.1"},

@@ -120,7 +120,13 @@ def test_every_documented_key_is_accepted():
     assert set(TOP_KEYS) == {"name", "motion", "ground", "center", "joints", "description"}
     assert set(JOINT_KEYS) == {"name", "type", "bodies", "point", "axis", "pitch", "axes", "normal", "lines",
                                "twists"}
-    m = mechanism_from_dict({"name": "n", "motion": "spatial", "ground": "a", "center": [0, 0, 0],
+    sph = mechanism_from_dict({"motion": "spherical", "center": [0, 0, 1], "joints": [
+        {"type": "R", "bodies": ["a", "b"], "axis": [0, 0, 1]}]})
+    assert sph.center.tolist() == [0, 0, 1]
+    with pytest.raises(MechanismFileError, match="'center' applies only to spherical"):
+        mechanism_from_dict({"motion": "spatial", "center": [0, 0, 0], "joints": [
+            {"type": "S", "bodies": ["a", "b"], "point": [0, 0, 0]}]})
+    m = mechanism_from_dict({"name": "n", "motion": "spatial", "ground": "a",
                              "description": "d", "joints": [{"name": "H", "type": "H", "bodies": ["a", "b"],
                                                              "point": [0, 0, 0], "axis": [0, 0, 1], "pitch": 0.1}]})
     assert (m.name, m.ground, m.sum_f) == ("n", "a", 1)

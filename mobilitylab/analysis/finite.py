@@ -150,22 +150,49 @@ singular configuration can be misjudged; pass a smaller ``step``.  So can a
 flex whose obstruction is of high order with a small coefficient: its residual
 ``c h^p`` may fall below ``10 rtol``; a larger ``step`` separates it.
 
-Verdicts (:attr:`FiniteResult.verdict`)
----------------------------------------
+Verdicts (:attr:`FiniteResult.verdict`): one vocabulary
+---------------------------------------------------------
+Idle freedoms (``idle``, :func:`~mobilitylab.analysis.instantaneous.instantaneous_mobility`:
+a body or a chain of bodies that moves alone, such as a rod spinning between
+two balls) are real finite motions that move nothing else; every verdict is
+about the mobility *without* them, ``F' = F - idle`` (instantaneous) and
+``f' = finite - idle`` (finite), and both numbers are reported
+(:attr:`FiniteResult.mobility` with the idle freedoms,
+:attr:`FiniteResult.mobility_without_idle` without).
+
 ``"rigid"``
-    instantaneous mobility 0 (hence finite mobility 0).
+    ``F' = 0``: no first-order motion apart from idle ones (so ``f' = 0``).
+    A platform on six generic rods is rigid, with its six idle spins.
+``"shaky"``
+    ``F' > 0`` but ``f' = 0``: no assembled configuration near the given one
+    apart from idle motions; the first-order flexes do not extend.
 ``"mobile"``
-    finite mobility equal to the instantaneous one, ``> 0``, and the rank of
-    the loop equations the same at every configuration found nearby.
-``"shaky (infinitesimally mobile only)"``
-    instantaneous mobility ``> 0`` but finite mobility 0: no assembled
-    configuration near the given one, the first-order flexes do not extend.
-``"singular (rank changes)"``
-    ``0 <`` finite mobility ``<`` instantaneous mobility (some flexes extend,
-    others do not: a bifurcation or a partly shaky mechanism), or a rank
-    along the motion that differs from the rank at the given configuration.
+    ``f' = F' > 0`` and the rank of the loop equations the same at every
+    configuration found nearby.
+``"singular"``
+    ``0 < f' < F'`` (some flexes extend, others do not: a bifurcation or a
+    partly shaky mechanism), or a rank along the motion that differs from the
+    rank at the given configuration.
 ``"unavailable: ..."``
-    ``lines`` joints; ``mobility`` is ``None``.
+    ``lines`` joints (the finite motion depends on the contact surfaces) and
+    ``twists`` joints (they state first-order freedoms only); ``mobility`` is
+    ``None`` and the verdict says why.
+
+Evidence (:attr:`FiniteResult.evidence`)
+----------------------------------------
+A dict whose ``"argument"`` names what decided, with its numbers: ``"first
+order"`` (no first-order motion but idle ones); ``"no loops"`` (a tree: the
+configurations are the product of the joint motions); ``"constant rank
+(implicit function theorem)"`` (full row rank: a manifold); ``"prestress
+stability"`` with the ``"stress"`` (coefficients on the self-stress basis) and
+the ``"smallest_eigenvalue"`` of its second-order form; ``"second-order
+rigidity"`` (no second-order flex extends, no slice met); ``"traced arc"``
+with its ``"length"``, ``"steps"`` and ``"largest_residual"``; a singular
+verdict adds the ``"branches"`` found (slices that met the assembled
+configurations).  Parts of the mechanism joined only through joints on no
+loop (bridges) are analysed one by one and their results added, so a tree or
+a long open chain never builds a loop system; each part is bounded by
+:data:`MAX_DENSE_ENTRIES`.
 
 Examples
 --------
@@ -179,7 +206,7 @@ Examples
 ...                       Joint("R", ("bar2", "frame"), point=(2, 0))], motion="planar")
 >>> r = finite_mobility(straight)
 >>> r.instantaneous, r.mobility, r.verdict
-(1, 0, 'shaky (infinitesimally mobile only)')
+(1, 0, 'shaky')
 
 The flat quadrilateral tiling is a bifurcation point of its folded family;
 the random slices miss the branches here, the tangent cone (step 5) finds one:
@@ -187,7 +214,7 @@ the random slices miss the branches here, the tangent cone (step 5) finds one:
 >>> from mobilitylab.mechanisms.tilings import DEFAULT_QUAD, flat_patch, patch_mechanism
 >>> r = finite_mobility(patch_mechanism(flat_patch(DEFAULT_QUAD, 3, 3)))
 >>> r.instantaneous, r.mobility, r.verdict
-(4, 1, 'singular (rank changes)')
+(4, 1, 'singular')
 >>> [s["k"] for s in r.slices if s["found"]], r.slices[-1].get("tangent_cone")
 ([1], True)
 """
@@ -198,7 +225,6 @@ from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
-import scipy.linalg
 
 from mobilitylab.analysis.instantaneous import (
     InstantaneousResult,
@@ -236,7 +262,12 @@ CONE_ITERATIONS = 60
 MAX_CONE_DIRECTIONS = 8
 """Most distinct tangent-cone directions (each with both signs) tried as branch tangents."""
 
-VERDICTS = ("rigid", "mobile", "shaky (infinitesimally mobile only)", "singular (rank changes)")
+VERDICTS = ("rigid", "shaky", "mobile", "singular")
+"""The verdicts for mechanisms whose finite mobility can be computed; idle freedoms (a rod spinning
+between two balls) are left out of every verdict and reported on their own (module notes)."""
+
+MAX_DENSE_ENTRIES = 20_000_000
+"""Largest dense matrix (numbers, about 160 MB) that the finite analysis of one loop part allocates."""
 """The verdicts for mechanisms whose finite mobility can be computed."""
 
 
@@ -516,6 +547,8 @@ def _svd_rank(J: np.ndarray, rtol: float, left: bool = False) -> tuple[int, np.n
 
 def _lstsq(G: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Minimum-norm least-squares step (complete orthogonal factorization, rank-revealing)."""
+    import scipy.linalg
+
     return scipy.linalg.lstsq(G, rhs, lapack_driver="gelsy", check_finite=False, cond=1e-12)[0]
 
 
@@ -791,6 +824,10 @@ class FiniteResult:
         The distance ``h`` used.
     notes
         Remarks, for example why the finite mobility is unavailable.
+    idle
+        Idle freedoms (from the instantaneous analysis), included in ``mobility``.
+    evidence
+        What decided (module notes, "Evidence").
     """
 
     mobility: int | None
@@ -806,20 +843,45 @@ class FiniteResult:
     path_residuals: list[float] = field(default_factory=list, repr=False)
     step: float = DEFAULT_STEP
     notes: list[str] = field(default_factory=list)
+    idle: int = 0
+    evidence: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def mobility_without_idle(self) -> int | None:
+        """Finite mobility without the idle freedoms (``None`` when unavailable)."""
+        return None if self.mobility is None else max(self.mobility - self.idle, 0)
 
 
 def _has_lines(mechanism: Mechanism) -> bool:
     return any(not joint_type(mechanism.motion, j.type).finite for j in mechanism.joints)
 
 
-def _verdict(finite: int, F: int, ranks: Sequence[int], r0: int) -> str:
-    if F == 0:
+def _verdict(finite: int, F: int, ranks: Sequence[int], r0: int, idle: int = 0) -> str:
+    """The verdict of the module notes from the mobilities with idle freedoms and the ranks found.
+
+    >>> _verdict(6, 6, [0], 0, idle=6), _verdict(6, 7, [3], 3, idle=6), _verdict(1, 2, [3, 3], 3)
+    ('rigid', 'shaky', 'singular')
+    """
+    Fi, fi = max(F - idle, 0), max(finite - idle, 0)
+    if Fi == 0:
         return "rigid"
-    if finite == 0:
-        return "shaky (infinitesimally mobile only)"
-    if finite == F and all(r == r0 for r in ranks):
+    if fi == 0:
+        return "shaky"
+    if fi == Fi and all(r == r0 for r in ranks):
         return "mobile"
-    return "singular (rank changes)"
+    return "singular"
+
+
+def _unavailable(mechanism: Mechanism) -> str | None:
+    """Why the finite mobility cannot be had, or ``None``."""
+    kinds = {j.type for j in mechanism.joints}
+    if _has_lines(mechanism):
+        return ("'lines' (point contact) joints; their finite motion depends on the contact surfaces, "
+                "which the mechanism does not give")
+    if "twists" in kinds:
+        return ("'twists' joints state first-order freedoms only; their finite motion is not given "
+                "(describe the joint by its type, for example R, P, U or S)")
+    return None
 
 
 def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: float = DEFAULT_STEP,
@@ -859,10 +921,118 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
         If a joint has no geometry.
     """
     inst = instantaneous or instantaneous_mobility(mechanism, rtol=rtol, self_stress=False)
-    if _has_lines(mechanism):
-        return FiniteResult(None, "unavailable: 'lines' (point contact) joints; their finite motion depends on "
-                            "the contact surfaces, which the mechanism does not give",
-                            inst.mobility, notes=["model rods with two ball joints as bodies instead"])
+    idle = int(inst.idle or 0)
+    why = _unavailable(mechanism)
+    if why is not None:
+        notes = ["model rods with two ball joints as bodies instead"] if _has_lines(mechanism) else []
+        return FiniteResult(None, f"unavailable: {why}", inst.mobility, idle=idle, notes=notes,
+                            evidence={"argument": "none", "reason": why})
+    parts, free = _loop_parts(mechanism)
+    kw = dict(rtol=rtol, step=step, samples=samples, path_steps=path_steps, seed=seed)
+    if len(parts) == 1 and free == 0:
+        return _finite_part(parts[0], inst.mobility, idle, **kw)
+    results = [_finite_part(part, None, 0, **kw) for part in parts]
+    if any(r.mobility is None for r in results):
+        bad = next(r for r in results if r.mobility is None)
+        return FiniteResult(None, bad.verdict, inst.mobility, idle=idle, evidence=bad.evidence, notes=bad.notes)
+    finite = free + sum(r.mobility for r in results)
+    F = free + sum(r.instantaneous for r in results)
+    changed = any(any(x != r.path_ranks[0] for x in r.path_ranks) for r in results if r.path_ranks)
+    verdict = _verdict(finite, F, [0, 1] if changed else [0], 0, idle)
+    notes = [f"{free} freedom(s) of joints on no loop (a tree part) add to {len(parts)} loop part(s) "
+             f"analysed one by one"]
+    parts_evidence = [dict(r.evidence, bodies=len(part.bodies), finite=r.mobility)
+                      for part, r in zip(parts, results)]
+    evidence: dict[str, Any] = {"argument": "no loops" if not parts else "loop parts", "free_joint_freedoms": free,
+                                "parts": parts_evidence}
+    branches = [b for r in results for b in r.evidence.get("branches", [])]
+    if branches:
+        evidence["branches"] = branches
+    return FiniteResult(finite, verdict, inst.mobility, rank=sum(r.rank or 0 for r in results),
+                        method="no loops" if not parts else "loop parts", idle=idle, evidence=evidence,
+                        notes=notes + [n for r in results for n in r.notes],
+                        path_ranks=[x for r in results for x in r.path_ranks])
+
+
+def _loop_parts(mechanism: Mechanism) -> tuple[list[Mechanism], int]:
+    """The parts of ``mechanism`` that hold loops (joined to the rest only by joints on no loop), and the
+    total freedom of the joints on no loop (bridges).  A pin shared by several bodies keeps it whole."""
+    if mechanism.loops == 0:
+        return [], mechanism.sum_f
+    if any(len(j.bodies) > 2 for j in mechanism.joints):
+        return [mechanism], 0
+    adj: dict[str, list[tuple[str, int]]] = {b: [] for b in mechanism.bodies}
+    for k, p in enumerate(mechanism.pairs):
+        adj[p.a].append((p.b, k))
+        adj[p.b].append((p.a, k))
+    # bridges by an iterative depth-first search (low links), no recursion
+    disc: dict[str, int] = {}
+    low: dict[str, int] = {}
+    bridges: set[int] = set()
+    for root in mechanism.bodies:
+        if root in disc:
+            continue
+        disc[root] = low[root] = len(disc)
+        stack = [(root, -1, iter(adj[root]))]
+        while stack:
+            v, via, it = stack[-1]
+            for w, k in it:
+                if k == via:
+                    continue
+                if w in disc:
+                    low[v] = min(low[v], disc[w])
+                else:
+                    disc[w] = low[w] = len(disc)
+                    stack.append((w, k, iter(adj[w])))
+                    break
+            else:
+                stack.pop()
+                if stack:
+                    u = stack[-1][0]
+                    low[u] = min(low[u], low[v])
+                    if low[v] > disc[u]:
+                        bridges.add(via)
+    if not bridges:
+        return [mechanism], 0
+    free = sum(mechanism.pairs[k].f for k in bridges)
+    # components of the loop joints
+    rep = {b: b for b in mechanism.bodies}
+
+    def find(x: str) -> str:
+        while rep[x] != x:
+            rep[x] = rep[rep[x]]
+            x = rep[x]
+        return x
+
+    for k, p in enumerate(mechanism.pairs):
+        if k not in bridges:
+            rep[find(p.a)] = find(p.b)
+    groups: dict[str, list[int]] = {}
+    for k, p in enumerate(mechanism.pairs):
+        if k not in bridges:
+            groups.setdefault(find(p.a), []).append(p.index)
+    parts = []
+    for idx in groups.values():
+        joints = [mechanism.joints[i] for i in sorted(set(idx))]
+        bodies = {b for j in joints for b in j.bodies}
+        ground = mechanism.ground if mechanism.ground in bodies else joints[0].bodies[0]
+        parts.append(Mechanism(joints, motion=mechanism.motion, ground=ground, name=mechanism.name,
+                               center=mechanism.center))
+    return parts, free
+
+
+def _finite_part(mechanism: Mechanism, inst_mobility: int | None, idle: int, *, rtol: float, step: float,
+                 samples: int, path_steps: int, seed: int) -> FiniteResult:
+    """:func:`finite_mobility` of one connected part with loops (``idle`` enters only the verdict)."""
+    if inst_mobility is None:
+        inst_mobility = instantaneous_mobility(mechanism, rtol=rtol, self_stress=False).mobility
+    sizes = sum(p.f for p in mechanism.pairs)
+    if max(sizes, mechanism.D * mechanism.loops) * sizes > MAX_DENSE_ENTRIES:
+        why = (f"the loop part of {mechanism.n} bodies has {sizes} joint variables and "
+               f"{mechanism.D * mechanism.loops} loop equations: its dense analysis would exceed "
+               f"{MAX_DENSE_ENTRIES:,} numbers")
+        return FiniteResult(None, f"unavailable: {why}", inst_mobility, idle=idle,
+                            evidence={"argument": "none", "reason": why})
     model = LoopModel(mechanism)
     sm = _Scaled(model)
     rng = np.random.default_rng(seed)
@@ -877,18 +1047,24 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     F = n - r0
     V = Vt[r0:].T
     notes = []
-    if F != inst.mobility:
+    if F != inst_mobility:
         notes.append(f"with slides measured in length scales the rank gives mobility {F}, "
-                     f"the instantaneous analysis {inst.mobility}")
-    out = FiniteResult(0, "rigid", inst.mobility, rank=r0, flexes=V * model.var_scale[:, None], step=step,
-                       notes=notes)
+                     f"the instantaneous analysis {inst_mobility}")
+    out = FiniteResult(0, "rigid", inst_mobility, rank=r0, flexes=V * model.var_scale[:, None], step=step,
+                       notes=notes, idle=idle)
     if F == 0:
         out.method = "first order"
         out.path_ranks = [r0]
+        out.evidence = {"argument": "first order", "rank": r0, "variables": n}
         return out
     if r0 == model.nrows:
-        out.mobility, out.verdict, out.method = F, "mobile", "regular"
+        out.mobility, out.method = F, "regular"
+        out.verdict = _verdict(F, F, [r0], r0, idle)
         out.path_ranks = [r0]
+        out.evidence = {"argument": "constant rank (implicit function theorem)", "rank": r0,
+                        "equations": model.nrows, "variables": n}
+        if out.verdict == "rigid":
+            out.evidence["argument"] = "first order (idle freedoms only; constant rank)"
         return out
     # second order
     W = U[:, r0:]
@@ -896,12 +1072,15 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     S2 = sm.forms(V)
     Qs = np.einsum("rc,rab->cab", W, S2)
     out.second_order_forms = Qs
-    margin, _ = _prestress(Qs, rng)
+    margin, wbest = _prestress(Qs, rng)
     out.prestress_margin = margin
     if margin > max(1e-8, tol):
-        out.mobility, out.verdict = 0, "shaky (infinitesimally mobile only)"
+        out.mobility = 0
+        out.verdict = _verdict(0, F, [r0], r0, 0)
         out.method = "second order (prestress stable)"
         out.path_ranks = [r0]
+        out.evidence = {"argument": "prestress stability", "stress": np.round(wbest, 12).tolist(),
+                        "smallest_eigenvalue": float(margin)}
         return out
     # slicing: the largest k whose random slices meet the assembled configurations
     out.method = "slicing and continuation"
@@ -969,19 +1148,35 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     for k in sorted(found):
         _, J = sm.eval(found[k])
         ranks.append(numerical_rank(J, rtol))
+    arc_xs: list[np.ndarray] = []
     if cone_path:
         xs, pr, res = cone_path[0]
+        arc_xs = list(xs)
         ranks += pr[1:]
         out.path_residuals = [float(np.linalg.norm(sm.eval(x0)[0]))] + res
     elif finite == F and path_steps > 0:
         xs, pr, res, stopped = _continue(sm, x0, V[:, 0], path_steps, step, rtol, tol)
+        arc_xs = list(xs)
         ranks += pr[1:]
         out.path_residuals = res
         if stopped:
             out.notes.append(f"continuation stopped after {len(xs) - 1} steps: {stopped}")
     out.mobility = finite
     out.path_ranks = ranks
-    out.verdict = _verdict(finite, F, ranks, r0)
+    out.verdict = _verdict(finite, F, ranks, r0, idle)
+    if finite == 0:
+        out.evidence = {"argument": "second-order rigidity: no slice met the assembled configurations and no "
+                        "second-order flex extends", "slices": len(out.slices)}
+    else:
+        arc = arc_xs if arc_xs else []
+        length = float(sum(np.linalg.norm(np.diff(np.array(arc), axis=0), axis=1))) if len(arc) > 1 else 0.0
+        out.evidence = ({"argument": "traced arc", "length": length, "steps": len(arc) - 1,
+                         "largest_residual": float(max(out.path_residuals, default=0.0)), "step": step}
+                        if len(arc) > 1 else {"argument": "confirmed slices (each continued away from the "
+                                              "configuration)", "step": step})
+        if out.verdict == "singular":
+            out.evidence["branches"] = [{k: v for k, v in sl.items() if k != "why"}
+                                        for sl in out.slices if sl["found"]]
     return out
 
 

@@ -13,10 +13,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from mobilitylab.analysis.finite import finite_mobility
-from mobilitylab.analysis.generic import generic_mobility
 from mobilitylab.analysis.grubler import grubler_of
-from mobilitylab.analysis.instantaneous import instantaneous_mobility
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.linalg import DEFAULT_RTOL
 from mobilitylab.core.model import Mechanism
@@ -43,8 +40,11 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
     dict
         Keys ``name, motion, ground, bodies, joints, sum_f, loops, topology,
         grubler, generic, generic_method, rigid_subsystems, instantaneous, defect, rank,
-        dependent_constraints, self_stresses, idle, idle_bodies, finite,
-        verdict, rtol, notes``; values that could not be had are ``None`` and
+        dependent_constraints, self_stresses, idle, idle_bodies, finite
+        (idle freedoms included), finite_idle, finite_without_idle, verdict
+        (one of :data:`~mobilitylab.analysis.finite.VERDICTS`, about the mobility
+        without idle freedoms, or ``"unavailable: ..."``), finite_evidence (what
+        decided, see :mod:`mobilitylab.analysis.finite`), rtol, notes``; values that could not be had are ``None`` and
         ``notes`` says why.
     """
     wanted = set(ANALYSES if only is None else only)
@@ -61,11 +61,14 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
         "grubler": None, "generic": None, "generic_method": None, "rigid_subsystems": None,
         "instantaneous": None, "defect": None, "rank": None, "dependent_constraints": None,
         "self_stresses": None, "idle": None, "idle_bodies": None,
-        "finite": None, "verdict": None, "rtol": rtol, "notes": [],
+        "finite": None, "finite_idle": None, "finite_without_idle": None, "verdict": None,
+        "finite_evidence": None, "rtol": rtol, "notes": [],
     }
     if "grubler" in wanted:
         out["grubler"] = grubler_of(mechanism)
     if "generic" in wanted:
+        from mobilitylab.analysis.generic import generic_mobility
+
         g = generic_mobility(mechanism)
         out["generic"] = g.mobility
         out["generic_method"] = g.method
@@ -76,6 +79,8 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
         return out
     r = None
     if wanted & {"instantaneous", "idle"}:
+        from mobilitylab.analysis.instantaneous import instantaneous_mobility
+
         r = instantaneous_mobility(mechanism, rtol=rtol)
         if "instantaneous" in wanted:
             out["instantaneous"] = r.mobility
@@ -91,9 +96,14 @@ def analyze(mechanism: Mechanism, only: Iterable[str] | None = None,
             out["idle"] = r.idle
             out["idle_bodies"] = r.idle_bodies
     if "finite" in wanted:
+        from mobilitylab.analysis.finite import finite_mobility
+
         f = finite_mobility(mechanism, rtol=rtol, instantaneous=r)
         out["finite"] = f.mobility
+        out["finite_idle"] = f.idle
+        out["finite_without_idle"] = f.mobility_without_idle
         out["verdict"] = f.verdict
+        out["finite_evidence"] = _plain_evidence(f.evidence)
     return out
 
 
@@ -246,9 +256,53 @@ def report(result: dict[str, Any]) -> str:
         for group, k in result["idle_bodies"].items():
             lines.append(f"    {group}: {k}")
     if result.get("finite") is not None:
-        lines.append(f"  {'finite (local) mobility:':<40} {result['finite']} ({result['verdict']})")
+        idle = result.get("finite_idle") or 0
+        extra = f"; {result['finite_without_idle']} without the {idle} idle" if idle else ""
+        lines.append(f"  {'finite (local) mobility:':<40} {result['finite']} ({result['verdict']}{extra})")
     elif result.get("verdict"):
         lines.append(f"  {'finite (local) mobility:':<40} {result['verdict']}")
+    if result.get("finite_evidence"):
+        lines.append(f"    evidence: {evidence_line(result['finite_evidence'])}")
     for note in result["notes"]:
         lines.append(f"  note: {note}")
     return "\n".join(lines)
+
+
+def _plain_evidence(evidence: dict[str, Any]) -> dict[str, Any]:
+    """The evidence dict with numpy values turned into plain ones (JSON-ready)."""
+    def plain(v: Any) -> Any:
+        if isinstance(v, dict):
+            return {k: plain(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [plain(x) for x in v]
+        if isinstance(v, np.ndarray):
+            return v.tolist()
+        if isinstance(v, (np.floating, np.integer, np.bool_)):
+            return v.item()
+        return v
+    return plain(evidence)
+
+
+def evidence_line(evidence: dict[str, Any]) -> str:
+    """One line that says what decided the finite mobility.
+
+    >>> evidence_line({"argument": "traced arc", "length": 0.08, "steps": 4, "largest_residual": 1e-15})
+    'traced arc: length 0.08, steps 4, largest residual 1e-15'
+    >>> evidence_line({"argument": "prestress stability", "stress": [1.0], "smallest_eigenvalue": 0.25})
+    'prestress stability: smallest eigenvalue 0.25 of the stress form'
+    """
+    arg = evidence.get("argument", "")
+    if arg == "traced arc":
+        return (f"traced arc: length {evidence['length']:.3g}, steps {evidence['steps']}, "
+                f"largest residual {evidence['largest_residual']:.1g}")
+    if arg == "prestress stability":
+        return f"prestress stability: smallest eigenvalue {evidence['smallest_eigenvalue']:.3g} of the stress form"
+    extra = []
+    if "branches" in evidence:
+        extra.append(f"{len(evidence['branches'])} branch(es) found")
+    if "parts" in evidence:
+        extra.append(f"{len(evidence['parts'])} loop part(s) and {evidence['free_joint_freedoms']} free joint "
+                     f"freedom(s)")
+    if "reason" in evidence:
+        extra.append(evidence["reason"])
+    return arg + (f" ({'; '.join(extra)})" if extra else "")

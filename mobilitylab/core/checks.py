@@ -26,8 +26,7 @@ def check_vector(value: Any, size: int, where: str, field_name: str) -> np.ndarr
     if isinstance(value, (str, bytes, dict)):
         raise MechanismError(f"{where}: field {field_name!r} must be a list of {size} numbers")
     if isinstance(value, (list, tuple)) and any(isinstance(x, (str, bytes, bool, np.bool_)) for x in value):
-        raise MechanismError(f"{where}: field {field_name!r} must be a list of {size} numbers "
-                             f"(not strings or true/false)")
+        raise MechanismError(f"{where}: field {field_name!r} must be a list of {size} numbers")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
