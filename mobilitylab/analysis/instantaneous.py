@@ -40,7 +40,6 @@ from functools import cached_property
 from typing import Any, Callable
 
 import numpy as np
-import scipy.linalg
 
 from mobilitylab.analysis.grubler import grubler_of
 from mobilitylab.core.errors import MechanismError
@@ -458,6 +457,8 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
     mobility = cols - rank
     dependent: list[str] = []
     if rows > rank:
+        import scipy.linalg
+
         _, piv = scipy.linalg.qr(A.T, mode="r", pivoting=True)
         dependent = [system.row_names[i] for i in sorted(piv[rank:])]
     stresses: list[dict[str, np.ndarray]] | None = None
@@ -530,6 +531,7 @@ def sparse_rank(mechanism: Mechanism, rtol: float = DEFAULT_RTOL) -> SparseRank:
     reach is stored, so the work grows with ``n`` times the square of the band
     width instead of with the cube of the number of joints.
     """
+    import scipy.linalg
     import scipy.linalg.lapack as lapack
     import scipy.sparse as sps
     import scipy.sparse.linalg as spla
