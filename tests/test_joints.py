@@ -104,7 +104,10 @@ def test_a_stray_field_is_named(motion: str, kind: str) -> None:
 def test_finite_mobility_of_one_joint(motion: str, kind: str) -> None:
     m = one_joint(motion, kind)
     result = finite_mobility(m)
-    if joint_type(motion, kind).finite:
+    if kind == "twists":     # first-order data only: the loop model exists, the finite mobility is null
+        assert result.mobility is None and "first-order freedoms only" in result.verdict
+        assert LoopModel(m).nvars == m.pairs[0].f
+    elif joint_type(motion, kind).finite:
         assert result.mobility == m.pairs[0].f
     else:
         assert result.mobility is None and "unavailable" in result.verdict

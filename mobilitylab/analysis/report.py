@@ -223,10 +223,12 @@ def report(result: dict[str, Any]) -> str:
       loops = m - n + 1 = 1 (single loop)
       Grübler count (no defect):               1
       generic count (rigid subsystems merged): 1
+        generic method: pebble game (Tay)
       instantaneous mobility (rank):           1
       defect d (rank count - Grübler count):   0
       idle freedoms:                           0
       finite (local) mobility:                 1 (mobile)
+        evidence: constant rank (implicit function theorem)
     """
     lines = [headline(result)]
     title = result["name"] or "mechanism"
