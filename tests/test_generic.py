@@ -18,7 +18,7 @@ from mobilitylab.analysis.generic import (
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.model import Joint, Mechanism
-from mobilitylab.mechanisms.catalogue import build
+from mobilitylab.mechanisms.catalogue import build, entries
 
 
 def brute_force_rank(n: int, edges: list[tuple[int, int]], k: int) -> int:
