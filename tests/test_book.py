@@ -45,9 +45,7 @@ def test_toc_format_and_entries_exist():
 def test_one_global_bibliography():
     """A second {bibliography} directive would duplicate citations (warnings under -W)."""
     hits = []
-    for p in list(BOOK.rglob("*.md")) + NOTEBOOKS:
-        if "_build" in p.parts:
-            continue
+    for p in [p for p in list(BOOK.rglob("*.md")) + NOTEBOOKS if "_build" not in p.parts]:
         if re.search(r"[`:]{3,}\s*\{bibliography\}", p.read_text(encoding="utf-8")):
             hits.append(p.relative_to(ROOT).as_posix())
     assert hits == ["book/bibliography.md"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from mobilitylab.analysis.report import analyze
@@ -78,8 +78,7 @@ def test_ranges_of_the_book():
 @settings(max_examples=40)
 @given(phi1_in_range, branches, st.floats(-2, 2), st.floats(-2, 2))
 def test_velocity_and_acceleration_match_finite_differences(phi1, branch, w, a):
-    if abs(np.cos(b.phi2_of(phi1, branch))) < 0.3:
-        return   # near the turning points phi2 = 90 deg the derivatives blow up
+    assume(abs(np.cos(b.phi2_of(phi1, branch))) >= 0.3)   # near phi2 = 90 deg the derivatives blow up
     h = 1e-4
     # phi1(t) = phi1 + w t + a t^2 / 2 around t = 0
     f = [b.phi2_of(phi1 + w * t + a * t * t / 2, branch) for t in (-h, 0.0, h)]

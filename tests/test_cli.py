@@ -43,9 +43,10 @@ def test_known_results_through_the_command_line(name, tmp_path, capsys):
     f.write_text(dumps(build(name)))
     assert main(["analyze", str(f), "--json"]) == 0
     j = json.loads(capsys.readouterr().out)
-    for key, value in entries()[name].expected.items():
-        if key in j and j[key] is not None:
-            assert j[key] == value, key
+    expected = entries()[name].expected
+    assert expected
+    for key, value in expected.items():
+        assert j[key] == value, key
 
 
 def test_only_skips_the_rank(tmp_path, capsys):

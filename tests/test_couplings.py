@@ -80,11 +80,13 @@ def test_beyond_the_design_range_the_branch_point_is_reached():
     """At 50 degrees the closure Jacobian becomes (nearly) singular somewhere in the turn."""
     beta = np.radians(50)
     grid = np.linspace(0, 2 * np.pi, 181)
-    try:
-        sol = CP.trace(grid, beta)
-    except MechanismError:
-        return
+    sol = CP.trace(grid, beta)                        # the trace itself still succeeds at 50 degrees
+    assert len(sol) == len(grid)
     assert min(CP.condition(p, beta, x) for p, x in zip(grid, sol)) < 0.01
+    # inside the design range (30 and 40 degrees) it stays well conditioned
+    for deg in (30, 40):
+        b30 = np.radians(deg)
+        assert min(CP.condition(p, b30, x) for p, x in zip(grid, CP.trace(grid, b30))) > 0.1
 
 
 @pytest.mark.parametrize("held, F, d", [(None, 3, 0), ("bearing", 1, 3), ("bearing only", 1, 0)])

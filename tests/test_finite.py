@@ -70,8 +70,10 @@ def catalogue_with_geometry():
     out = []
     for name, e in entries().items():
         m = e.builder()
-        if m.has_geometry and not any(j.type == "lines" for j in m.joints):
+        assert m.has_geometry, f"catalogue entry {name!r} lost its geometry"
+        if not any(j.type == "lines" for j in m.joints):      # point contacts: finite is unavailable
             out.append(name)
+    assert len(out) >= 25
     return out
 
 

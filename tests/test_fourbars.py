@@ -146,6 +146,10 @@ def test_parallelograms_make_the_constraints_identical():
 
 def test_anti_parallelogram_mode_is_not_identical():
     s = PARA.solve((2, 1, 1), np.radians([60.0]), grid=60)
+    assert len(s["points"]) > 0 and not s["identical"].any()          # isolated roots only: F = 1
+    for p in s["points"]:
+        f1, f2 = PARA.constraints(*p, (2, 1, 1))
+        assert abs(f1) < 1e-8 and abs(f2) < 1e-8
     f1, f2 = PARA.constraints(np.radians(60.0), 1.0, 1.0, (2, 1, 1))
     assert abs(f1 - f2) > 1e-3
 

@@ -14,12 +14,16 @@ from mobilitylab.mechanisms.catalogue import entries
 
 
 def test_round_trip_of_every_catalogue_mechanism():
+    ranked = 0
     for name, e in entries().items():
         m = e.builder()
         again = loads(dumps(m))
         assert (again.n, again.m, again.sum_f, again.ground, again.motion) == (m.n, m.m, m.sum_f, m.ground, m.motion)
-        if m.has_geometry and m.n < 40:
+        assert m.has_geometry and again.has_geometry, name
+        if m.n < 40:                                           # the rank of the small ones (time)
             assert instantaneous_mobility(again).mobility == instantaneous_mobility(m).mobility, name
+            ranked += 1
+    assert ranked >= 25
 
 
 @pytest.mark.parametrize("text, message", [

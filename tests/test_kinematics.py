@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from mobilitylab.core.errors import MechanismError
@@ -54,8 +54,7 @@ def expm(M, terms=60):
 @settings(max_examples=60, deadline=None)
 @given(vec3, st.floats(-6, 6))
 def test_rotation_is_orthogonal_and_fixes_its_axis(axis, angle):
-    if np.linalg.norm(axis) < 1e-3:
-        return
+    assume(np.linalg.norm(axis) >= 1e-3)
     R = rotation(axis, angle)
     assert np.allclose(R.T @ R, np.eye(3), atol=1e-12)
     assert np.isclose(np.linalg.det(R), 1.0)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
@@ -77,8 +77,7 @@ def test_reciprocal_product_is_power():
 @settings(max_examples=60, deadline=None)
 @given(vec3, vec3, vec3, vec3, vec3, st.floats(-3, 3), st.floats(0, 6.28), vec3)
 def test_reciprocal_product_invariant_under_rigid_motion(r1, u1, r2, u2, rotvec, pitch, angle, shift):
-    if np.linalg.norm(u1) < 1e-3 or np.linalg.norm(u2) < 1e-3:
-        return
+    assume(np.linalg.norm(u1) >= 1e-3 and np.linalg.norm(u2) >= 1e-3)
     s1 = twist_from_line(r1, u1, pitch=pitch)
     s2 = plucker_from_point_direction(r2, u2)
     rv = np.asarray(rotvec, float)
@@ -98,8 +97,7 @@ def test_reciprocal_product_invariant_under_rigid_motion(r1, u1, r2, u2, rotvec,
 @settings(max_examples=60, deadline=None)
 @given(vec3, vec3, st.floats(-5, 5), st.floats(0.1, 4))
 def test_screw_axis_round_trip(point, direction, pitch, speed):
-    if np.linalg.norm(direction) < 1e-3:
-        return
+    assume(np.linalg.norm(direction) >= 1e-3)
     t = twist_from_line(point, direction, pitch=pitch, speed=speed)
     s = screw_axis_from_twist(t)
     assert np.isclose(s.pitch, pitch, atol=1e-9 * (1 + abs(pitch)))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given, reject, settings
 from hypothesis import strategies as st
 
 from mobilitylab.analysis.generic import generic_mobility
@@ -18,16 +18,26 @@ from mobilitylab.mechanisms.catalogue import build, entries
 Q = T.DEFAULT_QUAD
 
 
+def _simple(P: np.ndarray) -> bool:
+    """False for a self-intersecting quad (corners sorted by angle can still cross); nothing else is refused."""
+    try:
+        T.as_quad(P)
+    except MechanismError as err:
+        assert "opposite sides cross" in str(err)
+        return False
+    return True
+
+
 def random_convex_quad(rng: np.random.Generator) -> np.ndarray:
-    while True:
+    """Rejection sampling of convex, non-parallelogram quads; fails instead of looping forever."""
+    for _ in range(1000):
         th = np.sort(rng.uniform(0, 2 * np.pi, 4))
         r = rng.uniform(0.6, 1.4, 4)
         P = np.column_stack([r * np.cos(th), r * np.sin(th)])
-        try:
-            if T.is_convex(P) and not T.is_parallelogram(P) and np.min(T.quad_angles(P)) > 0.35:
-                return P
-        except MechanismError:
-            continue
+        if _simple(P) and T.is_convex(P) and not T.is_parallelogram(P) \
+                and np.min(T.quad_angles(P)) > 0.35:
+            return P
+    raise AssertionError("no convex quad in 1000 draws")
 
 
 def test_quad_validation():
@@ -80,10 +90,7 @@ def test_io_relation_matches_direct_closure():
         al = T.cluster_angles(random_convex_quad(rng))
         phi1 = rng.uniform(-1.0, 1.0)
         for mode in (1, -1):
-            try:
-                phis = T.cluster_solution(al, phi1, mode)
-            except MechanismError:
-                continue
+            phis = T.cluster_solution(al, phi1, mode)          # |phi1| <= 1 closes for every such quad
             assert np.allclose(T.cluster_closure(al, phis), np.eye(3), atol=1e-10)
 
 
@@ -115,7 +122,8 @@ def test_odd_crease_rule_and_book_counterexample():
         for mode in (1, -1):
             try:
                 s = np.sign(T.cluster_solution(al, 0.05, mode))
-            except MechanismError:
+            except MechanismError as err:                   # counted below: checked > 400
+                assert "no closed position" in str(err)
                 continue
             odd = [k for k in range(4) if s[k] != np.sign(s.sum())]
             assert len(odd) == 1
@@ -176,8 +184,9 @@ def test_stachel_for_random_quads(seed, phi1):
     P = random_convex_quad(rng)
     try:
         fp = T.folded_patch(P, 4, 4, phi1, 1)
-    except MechanismError:
-        return                                               # phi1 beyond this cluster's range
+    except MechanismError as err:                            # phi1 beyond this cluster's range: only that
+        assert "no closed position" in str(err)
+        reject()
     assert fp.mismatch < 1e-8
     assert T.cluster_deviations(fp.vertices).max() < 1e-8
 
@@ -231,30 +240,19 @@ def test_patch_mechanism_validation():
         T.folded_patch(Q, 1, 3, 0.2)
 
 
-def _catalogue_with_geometry():
-    out = []
-    for name in sorted(entries()):
-        try:
-            m = build(name)
-        except Exception:           # an entry that needs parameters
-            continue
-        if m.has_geometry:
-            out.append(name)
-    return out
-
-
-@pytest.mark.parametrize("name", _catalogue_with_geometry())
+@pytest.mark.parametrize("name", sorted(entries()))
 def test_sparse_instantaneous_matches_dense(name):
-    """The sparse path of instantaneous_mobility gives the dense path's results on the catalogue."""
-    m = build(name)
+    """The sparse path of instantaneous_mobility gives the dense path's results on the whole catalogue."""
+    m = build(name)                           # every entry builds with its defaults and has its geometry
+    assert m.has_geometry
     d = instantaneous_mobility(m, method="dense")
     s = instantaneous_mobility(m, method="sparse")
     assert (s.mobility, s.rank, s.defect, s.idle, s.sum_f, s.rows) == \
         (d.mobility, d.rank, d.defect, d.idle, d.sum_f, d.rows)
-    assert s.motions.shape == d.motions.shape
-    if d.mobility and d.system.A.size:
-        assert np.abs(d.system.A @ s.motions).max() < 1e-8          # the same subspace
-        assert np.linalg.matrix_rank(np.hstack([d.motions, s.motions]), 1e-8) == d.mobility
+    assert s.motions.shape == d.motions.shape == (d.sum_f, d.mobility)
+    if d.system.A.size:
+        assert np.abs(d.system.A @ s.motions).max(initial=0.0) < 1e-8          # the same subspace
+    assert np.linalg.matrix_rank(np.hstack([d.motions, s.motions]), 1e-8) == d.mobility
 
 
 def test_sparse_path_on_larger_patches():
