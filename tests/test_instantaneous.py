@@ -112,3 +112,146 @@ def test_self_stress_of_a_shared_pin_keeps_both_pairs():
         # body 1 is held by two joints only (to 0 and the pin): its two wrenches balance, and
         # body 2's pin force differs from body 3's in general
         assert np.allclose(stress["joint #1"], stress["joint 'P' (#2) [1-2]"] + stress["joint 'P' (#2) [1-3]"])
+
+
+# --------------------------------------------------------------------------- sparse path = dense path
+import scipy.sparse as sps  # noqa: E402
+
+from mobilitylab.analysis.instantaneous import joint_equations, scale_vector  # noqa: E402
+from mobilitylab.core.linalg import sparse_factor  # noqa: E402
+
+
+def _same(m):
+    d = instantaneous_mobility(m, method="dense", self_stress=True)
+    s = instantaneous_mobility(m, method="sparse")
+    assert (s.mobility, s.rank, s.defect, s.idle, s.sum_f, s.rows, s.grubler) == \
+        (d.mobility, d.rank, d.defect, d.idle, d.sum_f, d.rows, d.grubler)
+    assert s.idle_bodies == d.idle_bodies
+    assert len(s.self_stresses) == len(d.self_stresses) == len(s.dependent_rows) == len(d.dependent_rows)
+    assert s.motions.shape == d.motions.shape
+    if d.mobility and d.system.A.size:
+        assert np.abs(d.system.A @ s.motions).max() < 1e-8                      # the same subspace
+    return d, s
+
+
+@pytest.mark.parametrize("name", [n for n, e in entries().items()])
+def test_sparse_path_gives_the_dense_results_on_the_catalogue(name):
+    m = entries()[name].builder()
+    if not m.has_geometry:
+        pytest.skip("no geometry")
+    _same(m)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from(["spatial", "planar"]))
+def test_sparse_path_gives_the_dense_results_on_random_mechanisms(seed, motion):
+    rng = np.random.default_rng(seed)
+    m = random_body_bar(rng, int(rng.integers(2, 9)), int(rng.integers(0, 9)), motion)
+    _same(m)
+
+
+def _check_stresses(m, stresses):
+    """Every stress is reciprocal to its joint's twists and balances every moving body."""
+    scale = scale_vector(m)
+    for stress in stresses:
+        for p in m.pairs:
+            w = stress[p.key]
+            if m.motion == "spatial":
+                w = np.concatenate([w[3:], w[:3]])
+            elif m.motion == "planar":
+                w = w[[2, 0, 1]]
+            assert np.abs(p.twists @ w).max() < 1e-8
+        for body in m.bodies:
+            if body == m.ground:
+                continue
+            tot = sum((stress[p.key] if p.b == body else -stress[p.key])
+                      for p in m.pairs if body in (p.a, p.b))
+            assert np.abs(tot).max() < 1e-8
+    del scale
+
+
+def test_sparse_self_stresses_and_dependent_rows_are_right():
+    for name in ("parallelogram with a redundant link", "planar four-bar as spatial"):
+        m = build(name)
+        s = instantaneous_mobility(m, method="sparse")
+        _check_stresses(m, s.self_stresses)
+        # the named joint-equation rows depend on the others: removing them keeps the rank
+        E = joint_equations(m, scale_vector(m)).T.toarray()
+        names = [f"{p.key}: {c}" for p in m.pairs for c in
+                 {"spatial": ["wx", "wy", "wz", "vx", "vy", "vz"], "planar": ["w", "vx", "vy"]}[m.motion]]
+        keep = [i for i, nm in enumerate(names) if nm not in set(s.dependent_rows)]
+        assert numerical_rank(E[keep]) == numerical_rank(E) == len(keep)
+    r = instantaneous_mobility(build("parallelogram with a redundant link"), method="sparse")
+    assert len(r.self_stresses) == 1 and len(r.self_stresses[-1]) == build("parallelogram with a redundant link").m
+    with pytest.raises(IndexError):
+        r.self_stresses[1]
+
+
+def test_sparse_stresses_of_a_random_overbraced_framework():
+    rng = np.random.default_rng(3)
+    m = random_body_bar(rng, 7, 8, "planar")
+    s = instantaneous_mobility(m, method="sparse")
+    assert len(s.self_stresses) == s.defect
+    _check_stresses(m, s.self_stresses)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.booleans())
+def test_sparse_factor_rank_and_null_space_match_the_svd(seed, pivot):
+    rng = np.random.default_rng(seed)
+    m, n = (int(x) for x in rng.integers(1, 25, size=2))
+    A = sps.random(m, n, density=0.25, random_state=rng).toarray()
+    if m > 2:
+        A[-1] = A[0] + A[1]                  # a dependent row
+    if n > 2:
+        A[:, -1] = A[:, 0] - 2 * A[:, 1]     # a dependent column
+    groups = np.unique(np.sort(rng.integers(0, max(1, n // 2), size=n)), return_inverse=True)[1]
+    f = sparse_factor(sps.csr_matrix(A * 10.0 ** rng.integers(-4, 5)), groups, pivot_columns=pivot)
+    r = numerical_rank(A)
+    N = f.null_space()
+    assert f.rank == r and N.shape == (n, n - r)
+    if N.size:
+        assert np.abs(A @ N).max() < 1e-8 * max(1.0, np.abs(A).max()) and numerical_rank(N) == n - r
+    assert np.allclose(f.null_space(sparse=True).toarray(), N)
+    if pivot:
+        assert len(f.pivots) == r and numerical_rank(A[:, f.pivots]) == r
+
+
+def _idle_reference(m, rtol=DEFAULT_RTOL):
+    """The idle count by the definition, one group at a time with dense ranks (small mechanisms)."""
+    from mobilitylab.analysis.instantaneous import _intersection_basis
+    scale = scale_vector(m)
+    inc = {b: [k for k, p in enumerate(m.pairs) if b in (p.a, p.b)] for b in m.bodies}
+    groups = [(b,) for b in m.bodies if b != m.ground and len(inc[b]) >= 2]
+    two = [b for b in m.bodies if b != m.ground and len(inc[b]) == 2]
+    # runs of two-joint bodies of a serial chain (bodies in order)
+    run = [b for b in m.bodies if b in two]
+    groups += [tuple(run[i:j]) for i in range(len(run)) for j in range(i + 2, min(len(run), i + 8) + 1)]
+    cols = [(k, t) for k, p in enumerate(m.pairs) for t in range(p.twists.shape[0])]
+    vecs = []
+    for g in groups:
+        ends = [k for b in g for k in inc[b] if not (m.pairs[k].a in g and m.pairs[k].b in g)]
+        for t in _intersection_basis([m.pairs[k].twists * scale for k in ends], m.D, rtol):
+            q = np.zeros(len(cols))
+            for k in ends:
+                rel = t if m.pairs[k].b in g else -t
+                idx = [c for c, (kk, _) in enumerate(cols) if kk == k]
+                q[idx] = np.linalg.lstsq((m.pairs[k].twists * scale).T, rel, rcond=None)[0]
+            vecs.append(q)
+    return numerical_rank(np.array(vecs)) if vecs else 0
+
+
+@pytest.mark.parametrize("n", [2, 3, 5, 9, 12])
+def test_idle_of_a_chain_of_ball_joints_matches_the_definition(n):
+    rng = np.random.default_rng(n)
+    m = Mechanism([Joint("S", (f"b{i}", f"b{i + 1}"), point=rng.normal(size=3)) for i in range(n)]
+                  + [Joint("R", (f"b{n}", "b0"), point=rng.normal(size=3), axis=rng.normal(size=3))])
+    assert instantaneous_mobility(m).idle == _idle_reference(m)
+
+
+def test_idle_search_of_a_long_chain_is_linear():
+    # 20,000 planar revolutes in a chain: no idle group, found without a dense search
+    m = Mechanism([Joint("R", (f"b{i}", f"b{i + 1}"), point=(float(i), float(i % 3))) for i in range(20_000)],
+                  motion="planar")
+    r = instantaneous_mobility(m)
+    assert (r.mobility, r.idle) == (20_000, 0)

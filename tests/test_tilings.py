@@ -261,7 +261,7 @@ def test_sparse_path_on_larger_patches():
         m = T.patch_mechanism(T.folded_patch(Q, N, N, float(rng.uniform(0.3, 0.9))).vertices)
         s = instantaneous_mobility(m, method="sparse")
         assert s.mobility == 1 == instantaneous_mobility(m, method="dense").mobility
-        assert s.dependent_rows is None and s.system is None
+        assert len(s.dependent_rows) == s.defect and s.system is None
     flat = T.patch_mechanism(T.flat_patch(Q, 7, 5))
     assert instantaneous_mobility(flat, method="sparse").mobility == 7 + 5 - 2
     with pytest.raises(MechanismError, match="method"):

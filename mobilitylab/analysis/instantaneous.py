@@ -25,6 +25,13 @@ Geometry given to about six significant digits, such as hand-typed
 coordinates, therefore still shows its exact dependencies; pass a larger
 ``rtol`` for measured, noisy geometry.
 
+The sparse path (large mechanisms) decides each pivot of its elimination with
+the absolute tolerance ``rtol * s_max`` of the whole (scaled) matrix
+(:func:`mobilitylab.core.linalg.sparse_factor`).  It stays scale-aware for the same
+two reasons: the rows are built from the same scaled twists, and orthogonal
+eliminations keep norms, so multiplying the geometry by any unit factor
+multiplies pivots and tolerance alike.
+
 Examples
 --------
 >>> from mobilitylab.mechanisms.catalogue import build
@@ -37,6 +44,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from collections.abc import Sequence
 from typing import Any, Callable
 
 import numpy as np
@@ -46,8 +54,12 @@ from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
 from mobilitylab.core.model import Mechanism
 
-DENSE_MAX_ENTRIES = 4_000_000
-"""Above this many loop-matrix entries (``D * loops * sum_f``, nominal) ``method="auto"`` goes sparse."""
+DENSE_MAX_ENTRIES = 250_000
+"""Above this many loop-matrix entries (``D * loops * sum_f``, nominal) ``method="auto"`` goes sparse.
+
+The dense SVD costs about ``rows * columns * min(rows, columns)``; the sparse
+elimination a fraction of a millisecond per body and per joint.  They cross near a
+few hundred thousand entries (a loop matrix of 300 x 800)."""
 
 SELF_STRESS_MAX_ROWS = 1500
 """Above this many loop rows the self-stresses are not computed unless asked for."""
@@ -189,9 +201,12 @@ class InstantaneousResult:
     rtol
         Tolerance used for the rank decisions.
     method
-        ``"dense"`` or ``"sparse"`` (see :func:`instantaneous_mobility`); the
-        sparse path leaves ``dependent_rows``, ``self_stresses`` and ``system``
-        at ``None`` and ``singular_values`` empty.
+        ``"dense"`` or ``"sparse"`` (see :func:`instantaneous_mobility`).  The
+        sparse path gives the same fields except ``system`` (``None``) and
+        ``singular_values`` (empty); its ``self_stresses`` is a
+        :class:`SelfStresses` sequence and its ``dependent_rows`` name rows of
+        the joint equations (:func:`joint_equations`), such as
+        ``'joint #4: wx'``, instead of loop rows.
     """
 
     mobility: int
@@ -253,7 +268,7 @@ _SCREEN = 1e-12
 """A group whose summed projector has its smallest eigenvalue above this (times its number of
 end joints ``e``) has no common twist.
 
-The singular values of the stacked projectors ``M`` of :func:`_intersection_basis` are the
+The singular values of the stacked projectors ``M`` of ``_intersection_basis`` are the
 square roots of the eigenvalues of ``M^T M = sum P_k`` (each ``P_k`` has norm 1, so
 ``s_max <= sqrt(e)``); an eigenvalue above ``1e-12 e`` means a smallest singular value above
 ``1e-6``, far above the rank threshold ``rtol * max(s_max, 1) <= 1e-9 sqrt(e)`` and far above
@@ -304,9 +319,9 @@ def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]
     motions in joint-rate space, so a motion found twice is counted once.
 
     The work grows linearly with the number of joints: the candidates are
-    screened in batches (:data:`_SCREEN`), and the motions, which live on the
+    screened in batches (``_SCREEN``), and the motions, which live on the
     few joints of their group, are ranked one connected block at a time
-    (:func:`_block_rank`).
+    (``_block_rank``).
     """
     D = mechanism.D
     pairs = mechanism.pairs
@@ -328,7 +343,7 @@ def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]
 
     def screen(ends: np.ndarray, group: Callable[[int], tuple[tuple, tuple[int, ...]]]) -> None:
         """Keep the groups whose end joints (rows of ``ends``) share a twist, as
-        :func:`_intersection_basis` decides it: a cheap screen, then the exact test, batched."""
+        ``_intersection_basis`` decides it: a cheap screen, then the exact test, batched."""
         e = ends.shape[1]
         for start in range(0, len(ends), 20000):
             chunk = ends[start:start + 20000]
@@ -417,17 +432,19 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
     rtol
         Relative singular-value tolerance (see the module notes).
     self_stress
-        Compute the self-stresses (left null space).  Default: only when the
-        loop matrix has at most :data:`SELF_STRESS_MAX_ROWS` rows.
+        Compute the self-stresses (left null space).  Default: on the sparse
+        path always, on the dense path when the loop matrix has at most
+        :data:`SELF_STRESS_MAX_ROWS` rows.
     method
         ``"dense"``: SVD of the whole loop matrix (gives singular values,
-        dependent rows and self-stresses).  ``"sparse"``: banded elimination of
-        the body-twist constraints (:func:`sparse_rank`); it gives the same
-        ``mobility``, ``rank``, ``defect``, ``idle`` and ``motions`` (as a
-        subspace), but ``dependent_rows`` and ``self_stresses`` are ``None``,
-        ``singular_values`` is empty and ``system`` is ``None``.  ``"auto"``
-        (default): dense unless the loop matrix would exceed
-        :data:`DENSE_MAX_ENTRIES` entries, or self-stresses are asked for.
+        dependent loop rows and self-stresses).  ``"sparse"``: rank-revealing
+        sparse elimination (:func:`mobilitylab.core.linalg.sparse_factor`) of the
+        body-twist constraints (:func:`constraint_system`) for ``mobility``,
+        ``rank``, ``defect`` and ``motions``, and of the transposed joint
+        equations (:func:`joint_equations`) for the self-stresses and the
+        dependent rows; the same report fields, with dependent rows named by
+        joint.  ``"auto"`` (default): dense unless the loop matrix would exceed
+        :data:`DENSE_MAX_ENTRIES` entries.
 
     Returns
     -------
@@ -437,20 +454,21 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
         raise MechanismError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
     if method == "auto":
         size = mechanism.D * mechanism.loops * mechanism.sum_f
-        method = "sparse" if (size > DENSE_MAX_ENTRIES and not self_stress) else "dense"
+        method = "sparse" if size > DENSE_MAX_ENTRIES else "dense"
     if method == "sparse":
-        return _instantaneous_sparse(mechanism, rtol)
+        return _instantaneous_sparse(mechanism, rtol, self_stress)
     system = loop_system(mechanism)
     A = system.A
     rows, cols = A.shape
     grub = grubler_of(mechanism)
     if self_stress is None:
         self_stress = rows <= SELF_STRESS_MAX_ROWS
-    U = np.zeros((rows, rows))
+    U = np.zeros((rows, rows)) if self_stress else None
     if rows == 0:
         s = np.zeros(0)
     elif self_stress:
-        U, s, _ = np.linalg.svd(A, full_matrices=True)
+        # only U is used: the full V (cols x cols) is never formed
+        U, s, _ = np.linalg.svd(A, full_matrices=rows > cols)
     else:
         s = np.linalg.svd(A, compute_uv=False)
     rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
@@ -491,181 +509,222 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
 
 
 # --------------------------------------------------------------------------- sparse path
-def _complement(S: np.ndarray, D: int) -> np.ndarray:
-    """Orthonormal rows spanning the complement of the row space of ``S`` (the joint's constraints)."""
-    if S.shape[0] == 0:
-        return np.eye(D)
-    _, sv, vt = np.linalg.svd(S)
-    r = int(np.sum(sv > 1e-12 * max(sv[0], 1.0)))
-    return vt[r:]
+def _complements(spans: list[np.ndarray], D: int) -> list[np.ndarray]:
+    """Orthonormal rows spanning the complement of each span's row space (the joint's constraints).
+
+    Batched over spans of equal size; the rank cut is ``1e-12 * max(s_max, 1)`` (the
+    twists of a joint are a basis, so this only removes round-off).
+    """
+    out: list[np.ndarray] = [np.eye(D)] * len(spans)
+    by_f: dict[int, list[int]] = {}
+    for i, S in enumerate(spans):
+        if S.shape[0]:
+            by_f.setdefault(S.shape[0], []).append(i)
+    for f, idx in by_f.items():
+        _, sv, vt = np.linalg.svd(np.stack([spans[i] for i in idx]), full_matrices=True)
+        r = np.sum(sv > 1e-12 * np.maximum(sv[:, :1], 1.0), axis=1)
+        for i, ri, v in zip(idx, r, vt):
+            out[i] = v[ri:]
+    return out
 
 
 @dataclass
-class SparseRank:
-    """Result of :func:`sparse_rank`: rank of the body-twist constraints and a null-space factory."""
+class ConstraintSystem:
+    """The body-twist constraints ``W_j (t_b - t_a) = 0`` as a sparse matrix.
 
-    rank: int
-    unknowns: int
-    rows: int
-    order: list[str]
-    steps: list[tuple]
-    tol: float
-
-
-def sparse_rank(mechanism: Mechanism, rtol: float = DEFAULT_RTOL) -> SparseRank:
-    """Rank of the body-twist constraints ``W_j (t_b - t_a) = 0`` by banded orthogonal elimination.
-
-    Every non-fixed body has an unknown twist ``t`` (``D`` numbers, scaled as in
-    :func:`scale_vector`), and every joint contributes its ``D - f`` constraint
-    rows ``W_j``, an orthonormal basis of the complement of its (scaled) twist
-    span.  A joint-rate solution of the loop equations and a body-twist
-    solution of these constraints determine each other (the twist basis of a
-    joint is independent), so ``mobility = D (n - 1) - rank``.
-
-    The bodies are eliminated in breadth-first order.  At each step the rows
-    that touch the body are reduced with a Householder QR of their ``D``
-    columns; an SVD of the small triangle decides its rank with the absolute
-    tolerance ``rtol * s_max`` (``s_max`` estimated by power iteration), and the
-    rows left without that body go on to the next step, compressed to at most
-    as many rows as they have columns.  Only the band of bodies that the rows
-    reach is stored, so the work grows with ``n`` times the square of the band
-    width instead of with the cube of the number of joints.
+    Attributes
+    ----------
+    K
+        ``(sum_j c_j, D * (n - 1))`` sparse matrix: joint ``j`` gives ``c_j = D - f_j``
+        rows (``W_j``, orthonormal, the complement of its scaled twist span), body ``i``
+        (in ``order``) the columns ``D i, ..., D i + D - 1``.
+    order
+        The non-fixed bodies.
+    W
+        ``W_j`` for every joint (rows).
+    row_joint
+        The joint of every row of ``K``.
+    scale
+        The twist scaling (:func:`scale_vector`).
     """
-    import scipy.linalg
-    import scipy.linalg.lapack as lapack
+
+    K: Any
+    order: list[str]
+    W: list[np.ndarray]
+    row_joint: np.ndarray
+    scale: np.ndarray
+
+
+def constraint_system(mechanism: Mechanism) -> ConstraintSystem:
+    """Build :class:`ConstraintSystem` (vectorised: a few array operations per joint type).
+
+    >>> from mobilitylab.mechanisms.catalogue import build
+    >>> cs = constraint_system(build("planar four-bar"))
+    >>> cs.K.shape
+    (8, 9)
+    """
     import scipy.sparse as sps
-    import scipy.sparse.linalg as spla
 
     D = mechanism.D
     scale = scale_vector(mechanism)
-    _, _, parent = mechanism.spanning_tree()
-    order = [b for b in parent if b != mechanism.ground]          # BFS order
+    order = [b for b in mechanism.bodies if b != mechanism.ground]
     pos = {b: k for k, b in enumerate(order)}
-    nb = len(order)
-    by_lead: dict[int, list[tuple[np.ndarray, int | None, int | None]]] = {}
-    ri, ci, vals = [], [], []
-    nrows = 0
-    for p in mechanism.pairs:
-        W = _complement(p.twists * scale, D)
-        if W.shape[0] == 0:
+    pairs = mechanism.pairs
+    W = _complements([p.twists * scale for p in pairs], D)
+    ri, ci, vals, row_joint = [], [], [], []
+    r0 = 0
+    for k, (p, Wk) in enumerate(zip(pairs, W)):
+        c = Wk.shape[0]
+        if not c:
             continue
-        pa, pb = pos.get(p.a), pos.get(p.b)
-        lead = min(x for x in (pa, pb) if x is not None)
-        by_lead.setdefault(lead, []).append((W, pa, pb))
-        for sign, q in ((-1.0, pa), (1.0, pb)):
+        rr = np.repeat(np.arange(r0, r0 + c), D)
+        for sign, body in ((-1.0, p.a), (1.0, p.b)):
+            q = pos.get(body)
             if q is None:
                 continue
-            rr, cc = np.meshgrid(np.arange(W.shape[0]) + nrows, np.arange(D) + D * q, indexing="ij")
-            ri.append(rr.ravel()); ci.append(cc.ravel()); vals.append(sign * W.ravel())
-        nrows += W.shape[0]
-    if nb == 0 or nrows == 0:
-        return SparseRank(0, D * nb, nrows, order, [], 0.0)
-    K = sps.csr_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))),
-                       shape=(nrows, D * nb))
-    rng = np.random.default_rng(0)
-    x = rng.standard_normal(D * nb)
-    smax = 0.0
-    for _ in range(30):                                           # power iteration on K^T K
-        y = K.T @ (K @ x)
-        nrm = float(np.linalg.norm(y))
-        if nrm == 0.0:
-            break
-        smax = np.sqrt(nrm / np.linalg.norm(x))
-        x = y / nrm
-    smax = max(smax, float(spla.norm(K, np.inf)) / np.sqrt(D * nb) if smax == 0 else smax)
-    tol = rtol * smax
-    carried = np.zeros((0, 0))       # rows over the bodies [p, p + width)
-    rank = 0
-    steps: list[tuple] = []
-    for p in range(nb):
-        new = by_lead.get(p, [])
-        hi = p + max(1, carried.shape[1] // D) - 1 if carried.size else p
-        for W, pa, pb in new:
-            hi = max(hi, *(q for q in (pa, pb) if q is not None))
-        width = hi - p + 1
-        nnew = sum(W.shape[0] for W, _, _ in new)
-        block = np.zeros((carried.shape[0] + nnew, D * width))
-        block[:carried.shape[0], :carried.shape[1]] = carried
-        r0 = carried.shape[0]
-        for W, pa, pb in new:
-            for sign, q in ((-1.0, pa), (1.0, pb)):
-                if q is not None:
-                    block[r0:r0 + W.shape[0], D * (q - p):D * (q - p + 1)] += sign * W
-            r0 += W.shape[0]
-        if block.shape[0] == 0:
-            steps.append((p, np.zeros((0, D)), np.zeros((0, 0)), np.eye(D), width))
-            carried = np.zeros((0, D * (width - 1)))
-            continue
-        B = np.asfortranarray(block[:, :D])
-        qr, tau, _, info = lapack.dgeqrf(B)
-        k = min(B.shape)
-        rest = np.asfortranarray(block[:, D:])
-        if rest.shape[1]:
-            rest, _, info = lapack.dormqr("L", "T", np.asfortranarray(qr[:, :k]), tau[:k], rest,
-                                          max(1, rest.shape[1] * 64))
-        R = np.triu(qr[:k, :D])
-        u, sv, vt = np.linalg.svd(R)
-        r = int(np.sum(sv > tol))
-        top = u.T @ rest[:k]                                      # rotated leading rows
-        pivots_B = sv[:r, None] * vt[:r]                          # (r, D)
-        steps.append((p, pivots_B, top[:r].copy(), vt[r:].T.copy(), width))
-        rank += r
-        carried = np.vstack([top[r:], rest[k:]])
-        if carried.size:
-            keep = np.linalg.norm(carried, axis=1) > tol
-            carried = carried[keep]
-            if carried.shape[0] > carried.shape[1]:
-                carried = scipy.linalg.qr(carried, mode="r")[0][:carried.shape[1]]
-            # drop trailing bodies that no row reaches any more
-            while carried.shape[1] > 0 and not np.any(np.abs(carried[:, -D:]) > 0):
-                carried = carried[:, :-D]
-        if carried.shape[0] == 0:
-            carried = np.zeros((0, 0))
-    return SparseRank(rank, D * nb, nrows, order, steps, tol)
+            ri.append(rr)
+            ci.append(np.tile(np.arange(D * q, D * q + D), c))
+            vals.append(sign * Wk.ravel())
+        row_joint.append(np.full(c, k))
+        r0 += c
+    cat = (lambda xs, dt=float: np.concatenate(xs) if xs else np.zeros(0, dt))   # noqa: E731
+    K = sps.csr_matrix((cat(vals), (cat(ri, int), cat(ci, int))), shape=(r0, D * len(order)))
+    return ConstraintSystem(K=K, order=order, W=W, row_joint=cat(row_joint, int), scale=scale)
 
 
-def _sparse_null_space(sr: SparseRank, D: int) -> np.ndarray:
-    """Body-twist null space (columns) by back substitution through the elimination steps."""
-    F = sum(st[3].shape[1] for st in sr.steps)
-    nb = len(sr.order)
-    T = np.zeros((D * nb, F))
-    col = F
-    for p, PB, X, Nb, width in reversed(sr.steps):
-        f = Nb.shape[1]
-        col -= f
-        if f:
-            T[D * p:D * (p + 1), col:col + f] = Nb
-        if PB.shape[0]:
-            later = T[D * (p + 1):D * (p + width)]
-            rhs = -(X[:, :later.shape[0]] @ later)               # (r, F)
-            T[D * p:D * (p + 1)] += np.linalg.lstsq(PB, rhs, rcond=None)[0]
-    return T
+class SelfStresses(Sequence):
+    """The self-stresses of the sparse path: a sparse basis, shown one stress at a time.
+
+    ``stresses[i]`` is the dict of :attr:`InstantaneousResult.self_stresses` (for
+    every joint by its key, the wrench it carries, scaled so that the largest
+    component is 1), built from column ``i`` of ``basis`` when asked for;
+    ``len(stresses)`` is the number of independent self-stresses.
+
+    Attributes
+    ----------
+    basis
+        ``scipy.sparse`` matrix, ``(D * m, count)``: for joint ``k`` the rows
+        ``D k, ..., D k + D - 1`` hold its wrench in scaled twist coordinates
+        (the left null space of the joint equations, see :func:`joint_equations`).
+    """
+
+    def __init__(self, basis: Any, mechanism: Mechanism, scale: np.ndarray) -> None:
+        self.basis = basis.tocsc()
+        self._keys = [p.key for p in mechanism.pairs]
+        self._motion = mechanism.motion
+        self._scale = scale
+        self._D = mechanism.D
+
+    def __len__(self) -> int:
+        return self.basis.shape[1]
+
+    def __getitem__(self, i):  # type: ignore[override]
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        if not -len(self) <= i < len(self):
+            raise IndexError("self-stress index out of range")
+        y = self.basis[:, i % len(self)].toarray().reshape(-1, self._D) * self._scale
+        return _wrench_dict(y, self._keys, self._motion)
+
+    def __repr__(self) -> str:
+        return f"SelfStresses({len(self)} independent, {self.basis.nnz} nonzeros)"
 
 
-def _instantaneous_sparse(mechanism: Mechanism, rtol: float) -> InstantaneousResult:
+def _wrench_dict(wrench_rows: np.ndarray, keys: list[str], motion: str) -> dict[str, np.ndarray]:
+    """Per joint ``(force, moment)`` (planar ``(fx, fy, moment)``) from twist-ordered rows, largest entry 1."""
+    if motion == "spatial":
+        W = np.concatenate([wrench_rows[:, 3:], wrench_rows[:, :3]], axis=1)
+    elif motion == "planar":
+        W = wrench_rows[:, [1, 2, 0]]
+    else:
+        W = wrench_rows.copy()
+    big = float(np.max(np.abs(W))) if W.size else 0.0
+    if big > 0:
+        W = W / big
+    return {k: W[i] for i, k in enumerate(keys)}
+
+
+def joint_equations(mechanism: Mechanism, scale: np.ndarray) -> Any:
+    """The transposed joint equations ``E^T``: ``E`` has ``D`` rows per joint, ``t_b - t_a - S_j^T q_j = 0``.
+
+    Columns of ``E``: the twist ``t`` of every non-fixed body (``D`` each, in the
+    order of ``ConstraintSystem.order``) and the rates ``q_j`` of every joint
+    (scaled twists ``S_j`` as in :func:`scale_vector`).  ``rank E = D (n - 1) +
+    rank A`` for the loop matrix ``A``, and the left null space of ``E`` is the
+    space of self-stresses: one wrench ``y_j`` per joint, reciprocal to the joint's
+    twists (``S_j y_j = 0``) and in equilibrium at every moving body.
+
+    >>> from mobilitylab.mechanisms.catalogue import build
+    >>> m = build("planar four-bar")
+    >>> joint_equations(m, scale_vector(m)).shape      # 3 bodies x 3 + 4 rates, 4 joints x 3
+    (13, 12)
+    """
+    import scipy.sparse as sps
+
+    D = mechanism.D
+    order = [b for b in mechanism.bodies if b != mechanism.ground]
+    pos = {b: k for k, b in enumerate(order)}
+    nb = len(order)
+    ri, ci, vals = [], [], []
+    q0 = D * nb
+    eye = np.arange(D)
+    for k, p in enumerate(mechanism.pairs):
+        S = p.twists * scale                                          # (f, D)
+        for sign, body in ((-1.0, p.a), (1.0, p.b)):
+            q = pos.get(body)
+            if q is not None:
+                ri.append(D * q + eye)
+                ci.append(D * k + eye)
+                vals.append(np.full(D, sign))
+        f = S.shape[0]
+        ri.append(np.repeat(np.arange(q0, q0 + f), D))
+        ci.append(np.tile(D * k + eye, f))
+        vals.append(-S.ravel())
+        q0 += f
+    return sps.csr_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))),
+                          shape=(q0, D * len(mechanism.pairs)))
+
+
+def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool | None) -> InstantaneousResult:
+    from mobilitylab.core.linalg import sparse_factor
+
     if not mechanism.has_geometry:
         missing = [p.label for p in mechanism.pairs if p.twists is None]
         raise MechanismError(f"the rank analysis needs the geometry of every joint; "
                              f"{missing[0]} has none")
     D = mechanism.D
-    scale = scale_vector(mechanism)
-    columns: list[tuple[int, int]] = []
-    for k, p in enumerate(mechanism.pairs):
-        columns.extend((k, t) for t in range(p.twists.shape[0]))
+    pairs = mechanism.pairs
+    cs = constraint_system(mechanism)
+    scale = cs.scale
+    columns: list[tuple[int, int]] = [(k, t) for k, p in enumerate(pairs) for t in range(p.twists.shape[0])]
     cols = len(columns)
     rows = D * mechanism.loops
-    sr = sparse_rank(mechanism, rtol)
-    mobility = sr.unknowns - sr.rank
+    nb = len(cs.order)
+    body_groups = np.repeat(np.arange(nb), D)
+    fac = sparse_factor(cs.K, body_groups, rtol) if cs.K.shape[1] else None
+    krank = fac.rank if fac is not None else 0
+    mobility = D * nb - krank
     rank = cols - mobility
     grub = grubler_of(mechanism)
     idle, idle_bodies = _idle(mechanism, scale, columns, rtol)
+    if self_stress is None:
+        self_stress = True
+    stresses: SelfStresses | None = None
+    dependent: list[str] | None = None
+    if self_stress:
+        ET = joint_equations(mechanism, scale)
+        efac = sparse_factor(ET, np.repeat(np.arange(len(pairs)), D), rtol, pivot_columns=True)
+        stresses = SelfStresses(efac.null_space(sparse=True), mechanism, scale)
+        comp = COMPONENTS[mechanism.motion]
+        free = np.setdiff1d(np.arange(ET.shape[1]), efac.pivots)
+        dependent = [f"{pairs[c // D].key}: {comp[c % D]}" for c in free]
 
     def motions() -> np.ndarray:
-        Tb = _sparse_null_space(sr, D)
-        pos = {b: k for k, b in enumerate(sr.order)}
+        Tb = fac.null_space() if fac is not None else np.zeros((0, 0))
+        pos = {b: k for k, b in enumerate(cs.order)}
         Q = np.zeros((cols, Tb.shape[1]))
         c = 0
-        for p in mechanism.pairs:
+        for p in pairs:
             S = (p.twists * scale).T                              # (D, f)
             tb = Tb[D * pos[p.b]:D * (pos[p.b] + 1)] if p.b in pos else 0.0
             ta = Tb[D * pos[p.a]:D * (pos[p.a] + 1)] if p.a in pos else 0.0
@@ -674,6 +733,6 @@ def _instantaneous_sparse(mechanism: Mechanism, rtol: float) -> InstantaneousRes
         return np.linalg.qr(Q)[0] if Q.shape[1] else Q
 
     return InstantaneousResult(mobility=mobility, defect=mobility - grub, grubler=grub, rank=rank,
-                               rows=rows, sum_f=cols, dependent_rows=None, self_stresses=None,
+                               rows=rows, sum_f=cols, dependent_rows=dependent, self_stresses=stresses,
                                idle=idle, idle_bodies=idle_bodies, rtol=rtol, system=None,
                                method="sparse", _sparse_motions=motions)
