@@ -11,7 +11,7 @@ from random_mechanisms import random_body_bar
 from mobilitylab.analysis.instantaneous import instantaneous_mobility, loop_system
 from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
 from mobilitylab.core.model import Joint, Mechanism
-from mobilitylab.mechanisms.catalogue import build
+from mobilitylab.mechanisms.catalogue import build, entries
 
 
 def test_planar_fourbar_as_spatial_dependent_rows_are_the_out_of_plane_ones():
