@@ -14,6 +14,7 @@ chapters:
 - file: book/bricard_line_symmetric
 - file: book/homokinetic
 - file: book/tilings
+- file: book/corrections
 - file: book/performance
 # --- back matter (keep last) ---
 - file: book/catalogue

@@ -32,7 +32,7 @@ from matplotlib.figure import Figure
 from mobilitylab.core.model import Joint, Mechanism
 
 __all__ = [
-    "FIGURE_WIDTH", "MIN_FONT_PT", "FIGURES", "smallest_font",
+    "FIGURE_WIDTH", "MIN_FONT_PT", "FIGURES", "smallest_font", "readable",
     "fig_4_1", "fig_4_2", "fig_4_3", "fig_4_4", "fig_4_5", "fig_4_6", "fig_4_7",
     "fig_4_8", "fig_4_9", "fig_4_10", "fig_4_11", "fig_4_12",
     "tree_example", "single_loop_example",
@@ -58,15 +58,29 @@ def _figure(width: float, height: float) -> Figure:
     return fig
 
 
-def _finish(fig: Figure) -> Figure:
-    """Raise every text of ``fig`` to at least :data:`MIN_FONT_PT` (drawings of the library use 8-9 pt)."""
+def readable(fig: Any, minimum: float = MIN_FONT_PT) -> Any:
+    """Raise every text of ``fig`` (titles, labels, legends, ticks) to at least ``minimum`` points.
+
+    The library's drawings use 8-9 pt labels; a figure shown at most
+    :data:`FIGURE_WIDTH` inches wide needs :data:`MIN_FONT_PT` to stay legible.
+
+    >>> fig = Figure(); t = fig.text(0.5, 0.5, "P", fontsize=7)
+    >>> readable(fig) is fig, t.get_fontsize()
+    (True, 10.0)
+    """
+    return _finish(fig, minimum)
+
+
+def _finish(fig: Figure, minimum: float = MIN_FONT_PT) -> Figure:
+    """Raise every text of ``fig`` to at least ``minimum`` points (drawings of the library use 8-9 pt)."""
+    MIN_FONT = minimum
     for text in fig.findobj(lambda a: hasattr(a, "get_fontsize") and hasattr(a, "set_fontsize")):
-        if text.get_fontsize() < MIN_FONT_PT:
-            text.set_fontsize(MIN_FONT_PT)
+        if text.get_fontsize() < MIN_FONT:
+            text.set_fontsize(MIN_FONT)
     for ax in fig.axes:
         for tick in ax.get_xticklabels() + ax.get_yticklabels():
-            if tick.get_fontsize() < MIN_FONT_PT:
-                tick.set_fontsize(MIN_FONT_PT)
+            if tick.get_fontsize() < MIN_FONT:
+                tick.set_fontsize(MIN_FONT)
     return fig
 
 
@@ -362,7 +376,7 @@ def fig_4_7(samples: int = 481) -> Figure:
     ax.set_xticks(np.arange(-210, 31, 30))
     ax.set_yticks(np.arange(-30, 211, 30))
     ax.grid(alpha=0.4)
-    ax.legend(loc="upper right")
+    ax.legend(loc="center")
     ax.set_title(r"$\sin\varphi_2 = \sin\varphi_1 / (1 - \sin\varphi_1)$  (4.22)")
     fig.subplots_adjust(left=0.13, right=0.97, top=0.9, bottom=0.13)
     return _finish(fig)
@@ -428,6 +442,7 @@ def fig_4_9(samples: int = 601) -> Figure:
     ax = fig.add_subplot()
     for k, style in ((1, "--"), (2, "-")):
         angles = np.degrees(np.array([bl.joint_angles(p, k) for p in phi1]))
+        angles[1:][np.abs(np.diff(angles, axis=0)) > 180] = np.nan     # no line across the +-180 deg cut
         ax.plot(np.degrees(phi1), angles[:, 1], style, color="C0", lw=2, label=rf"$\varphi_{{2_{k}}}$")
         ax.plot(np.degrees(phi1), angles[:, 2], style, color="C1", lw=2, label=rf"$\varphi_{{3_{k}}}$")
     ax.set_xlabel(r"$\varphi_1$ [deg]")
@@ -435,6 +450,7 @@ def fig_4_9(samples: int = 601) -> Figure:
     ax.grid(alpha=0.4)
     ax.legend(ncol=2, loc="best")
     ax.set_title(r"$k = 1$ dashed, $k = 2$ solid (through the cube position)")
+    ax.set_yticks(np.arange(-180, 181, 45))
     fig.subplots_adjust(left=0.12, right=0.97, top=0.9, bottom=0.13)
     return _finish(fig)
 
