@@ -99,7 +99,7 @@ def _label(ax: Any, xyz: Sequence[float], text: str, **kw: Any) -> Any:
     """A label at a 2-D or 3-D point, with a white halo so it stays legible over lines."""
     import matplotlib.patheffects as pe
 
-    kw.setdefault("fontsize", 11)
+    kw.setdefault("fontsize", 12)
     kw.setdefault("zorder", 10)
     t = ax.text(*xyz, text, **kw)
     t.set_path_effects([pe.withStroke(linewidth=3, foreground="white")])
@@ -167,7 +167,7 @@ def fig_4_2() -> Figure:
     screw = platform_complex(base, top).screw_axis()
     draw_platform(base, top, ax, screw=screw)
     for i, p in enumerate(top, start=1):
-        _label(ax, p + [0, 0, 0.15], f"$P_{i}$", color="C1", ha="center")
+        _label(ax, p + [0, 0, 0.15], f"$P_{i}$", color="C1", ha="center", fontsize=14)
     _label(ax, base.mean(axis=0) + [0, 0, -0.45], "frame (body 0)", ha="center", color="k")
     _label(ax, top.mean(axis=0) + [0, 0, 0.45], "platform", ha="center", color="C1")
     _label(ax, screw.point + 1.6 * screw.direction, f"screw axis, p = {screw.pitch:.2f}", color="C3")
@@ -278,7 +278,8 @@ def _triad(ax: Any, origin: Sequence[float], body: int = 0, length: float = 0.45
     for k in range(3):
         d = np.eye(3)[k] * length
         ax.quiver(*o, *d, color="C3", lw=1.8, arrow_length_ratio=0.25)
-        _label(ax, o + 1.25 * d, rf"$\mathbf{{e}}^{{{body}}}_{{{k + 1}}}$", color="C3", ha="center")
+        _label(ax, o + 1.25 * d, rf"$\mathbf{{e}}^{{{body}}}_{{{k + 1}}}$", color="C3", ha="center",
+               fontsize=14)
 
 
 def _chain_axes3d(fig: Figure, rect: Sequence[float] | None = None) -> Any:
@@ -448,7 +449,7 @@ def fig_4_9(samples: int = 601) -> Figure:
     ax.set_xlabel(r"$\varphi_1$ [deg]")
     ax.set_ylabel("angle [deg]")
     ax.grid(alpha=0.4)
-    ax.legend(ncol=2, loc="best")
+    ax.legend(ncol=2, loc="best", fontsize=14)
     ax.set_title(r"$k = 1$ dashed, $k = 2$ solid (through the cube position)")
     ax.set_yticks(np.arange(-180, 181, 45))
     fig.subplots_adjust(left=0.12, right=0.97, top=0.9, bottom=0.13)
@@ -488,17 +489,18 @@ def fig_4_11(phi1_deg: float = 50.0, beta_deg: float = 30.0) -> Figure:
             from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
             ax.add_collection3d(Poly3DCollection([pts[:4]], facecolor="C4", alpha=0.12, edgecolor="C4"))
-            _label(ax, pts[2], r"$\Sigma$", fontsize=14, color="C4")
+            low = pts[:4][np.argmin(pts[:4, 2])]
+            _label(ax, low + [0, 0, 0.1], r"plane $\Sigma$", fontsize=14, color="C4")
             continue
         ax.plot(*pts.T, **style)
     p1, b = np.radians(phi1_deg), np.radians(beta_deg)
     x = renderer.solution(phi1_deg, beta_deg)
     mech = cp.mechanism(p1, b, x)
     for j in mech.joints:
-        offset = {"S1": [0.0, -0.35, -0.3], "S2": [0.1, 0.1, 0.15], "R1": [0.1, 0.0, 0.25],
+        offset = {"S1": [0.0, -0.35, -0.3], "S2": [0.1, 0.1, 0.15], "R1": [-0.45, 0.0, 0.1],
                   "R2": [0.1, 0.0, 0.25], "R3": [0.0, -0.2, 0.25]}[j.name]
         ax.scatter(*j.point, color="k", s=18, depthshade=False)
-        _label(ax, np.asarray(j.point) + offset, f"${j.name[0]}_{j.name[1]}$", fontsize=12)
+        _label(ax, np.asarray(j.point) + offset, f"${j.name[0]}_{j.name[1]}$", fontsize=14)
     A = cp.point_A(p1, b, x)
     ax.scatter(*A, color="C3", s=30, depthshade=False)
     _label(ax, A + [0.1, 0.1, 0.1], "A", color="C3", fontsize=13, weight="bold")
@@ -509,7 +511,8 @@ def fig_4_11(phi1_deg: float = 50.0, beta_deg: float = 30.0) -> Figure:
         w = pts[body] @ R.T + t
         where = w[0] if body in ("1", "2") else w[:2].mean(axis=0)
         name = {"1": "shaft 1", "2": "shaft 2"}.get(body, f"link {body}")
-        _label(ax, where + [0, 0, -0.35], name, ha="center", fontsize=11)
+        shift = {"3": [-0.9, 0, 0.2], "4": [0.7, 0, 0.1]}.get(body, [0, 0, -0.35])
+        _label(ax, where + shift, name, ha="center", fontsize=11)
     ax.view_init(elev=24, azim=-62)
     half = 2.2
     ax.set_xlim(-half, half)
@@ -572,15 +575,15 @@ def fig_4_12(Q: Sequence[Sequence[float]] | None = None) -> Figure:
         axb.add_patch(Polygon(inset, closed=True, facecolor="none", edgecolor=shade[k], lw=2.0,
                               ls="-" if k == 0 else (0, (4, 2))))
         axb.plot(*c, "ko", ms=4)
-        _label(axb, c + where[name], name, fontsize=12, weight="bold")
+        _label(axb, c + where[name], name, fontsize=14, weight="bold")
     for (i, j), name in names.items():
-        _label(axb, tile(i, j).mean(axis=0), name, ha="center", va="center", fontsize=12)
+        _label(axb, tile(i, j).mean(axis=0), name, ha="center", va="center", fontsize=14)
     for ax in (axa, axb):
         lo, hi = P[1:5, 1:6].reshape(-1, 2).min(axis=0), P[1:5, 1:6].reshape(-1, 2).max(axis=0)
         ax.set_xlim(lo[0] - 0.1, hi[0] + 0.1)
         ax.set_ylim(lo[1] - 0.1, hi[1] + 0.1)
     axb.set_title("(b) cluster 1 (shaded) and clusters 2-4\naround $O_1$-$O_4$ (dashed)")
-    fig.subplots_adjust(left=0.01, right=0.99, top=0.9, bottom=0.01, wspace=0.05)
+    fig.subplots_adjust(left=0.01, right=0.99, top=0.86, bottom=0.01, wspace=0.05)
     return _finish(fig)
 
 
