@@ -69,3 +69,60 @@ def test_unit(v, expected):
     u = unit(np.array(v))
     assert np.allclose(u, expected, rtol=1e-15, atol=0)
     assert np.linalg.norm(u) == pytest.approx(1.0, abs=1e-15)
+
+
+def test_numbers_convertible_to_float_are_accepted():
+    from fractions import Fraction
+
+    assert numerical_rank([[Fraction(1, 2), Fraction(1)], [Fraction(1), Fraction(2)]]) == 1
+    assert numerical_rank([[True, False], [False, True]]) == 2
+
+
+@pytest.mark.parametrize("scale", [1e-100, 1.0, 1e100])
+def test_rank_and_null_space_on_both_sides_of_the_cut_off(scale):
+    from mobilitylab.core.linalg import null_space, rank_and_null_space
+
+    for small, rank in ((3e-9, 3), (3e-10, 2)):
+        M = scale * _with_singular_values([1.0, 0.5, small], seed=2, shape=(5, 4))
+        r, N, s = rank_and_null_space(M)
+        assert r == rank == numerical_rank(M)
+        assert N.shape == (4 - rank, 4)
+        assert np.allclose(N @ N.T, np.eye(4 - rank), atol=1e-12)
+        assert np.linalg.norm(M @ N.T) <= 1e-9 * scale
+        assert np.allclose(s, scale * np.array([1.0, 0.5, small, 0.0]), rtol=1e-6, atol=1e-15 * scale)
+        assert np.allclose(null_space(M), N)
+    assert rank_and_null_space(np.zeros((2, 3)))[0] == 0 and rank_and_null_space(np.zeros((2, 3)))[1].shape == (3, 3)
+    assert rank_and_null_space(np.eye(3), rtol=2.0)[0] == 0
+    assert rank_and_null_space([1.0, 2.0])[1].shape == (1, 2)       # a vector is one row
+
+
+@pytest.mark.parametrize("scale", [1e-30, 1.0, 1e30])     # (at 1e100 the power iteration overflows: rank 0)
+def test_sparse_rank_on_both_sides_of_the_cut_off(scale):
+    import scipy.sparse as sps
+
+    from mobilitylab.core.linalg import sparse_factor, sparse_norm_estimate, sparse_numerical_rank
+
+    for small, rank in ((3e-9, 3), (3e-10, 2)):
+        M = sps.csr_matrix(scale * _with_singular_values([1.0, 0.5, small], seed=3, shape=(6, 5)))
+        assert sparse_numerical_rank(M) == rank == numerical_rank(M.toarray())
+        f = sparse_factor(M)
+        assert f.rank == rank and f.nullity == 5 - rank and f.shape == (6, 5)
+        assert f.tol == pytest.approx(1e-9 * sparse_norm_estimate(M))
+        Z = f.null_space()
+        assert Z.shape == (5, 5 - rank) and np.linalg.norm(M @ Z) <= 1e-8 * scale * np.linalg.norm(Z)
+    M = sps.csr_matrix(scale * _with_singular_values([1.0, 0.5, 3e-9], seed=3, shape=(6, 5)))
+    assert sparse_numerical_rank(M, rtol=1e-8) == 2 and sparse_numerical_rank(M, rtol=1e-10) == 3
+
+
+def test_sparse_norm_estimate_is_close_to_the_largest_singular_value():
+    import scipy.sparse as sps
+
+    from mobilitylab.core.linalg import sparse_norm_estimate
+
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        A = sps.random(30, 20, density=0.2, random_state=rng)
+        smax = np.linalg.svd(A.toarray(), compute_uv=False)[0]
+        est = sparse_norm_estimate(A)
+        assert 0.95 * smax <= est <= smax * (1 + 1e-12)
+    assert sparse_norm_estimate(sps.csr_matrix((3, 3))) == 0.0

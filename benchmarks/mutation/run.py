@@ -1,0 +1,150 @@
+"""Mutation testing of the core and analysis layers with mutmut 3, one module at a time.
+
+Each module is mutated alone and checked only by its own fast unit tests (the
+tests that mirror it; no notebooks, no browser tests, no doctests), in a
+staging copy of the repository under ``--work`` (default
+``/tmp/mobilitylab-mutation``), so nothing is written into the checkout but the
+score file.
+
+    python benchmarks/mutation/run.py core/linalg.py analysis/grubler.py   # some modules
+    python benchmarks/mutation/run.py --all                                   # every module below
+    python benchmarks/mutation/run.py --list
+
+Needs ``pip install -r benchmarks/requirements.txt`` (mutmut).  Scores go to
+``benchmarks/mutation/scores.json`` (merged per module, with the date and the
+mutmut version); the surviving mutants of each module are listed in
+``benchmarks/mutation/survivors/<module>.txt`` for review.  The report with the
+explanation of the survivors is ``benchmarks/mutation/README.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+
+#: module (under mobilitylab/) -> its own unit tests
+MODULES: dict[str, list[str]] = {
+    "core/linalg.py": ["tests/test_linalg.py"],
+    "core/checks.py": ["tests/test_checks.py"],
+    "core/kinematics.py": ["tests/test_kinematics.py"],
+    "core/screws.py": ["tests/test_screws.py"],
+    "core/joints.py": ["tests/test_joints.py", "tests/test_freedoms.py"],
+    "core/model.py": ["tests/test_model.py", "tests/test_freedoms.py"],
+    "core/io.py": ["tests/test_io.py"],
+    "analysis/grubler.py": ["tests/test_grubler.py"],
+    "analysis/generic.py": ["tests/test_generic.py"],
+    "analysis/instantaneous.py": ["tests/test_instantaneous.py", "tests/test_instantaneous_tolerance.py"],
+    "analysis/report.py": ["tests/test_report.py", "tests/test_analysis.py"],
+    "analysis/framework.py": ["tests/test_truss.py"],
+    "analysis/poles.py": ["tests/test_poles.py"],
+    "analysis/finite.py": ["tests/test_finite.py", "tests/test_finite_verdicts.py"],
+}
+
+PYPROJECT = """[tool.mutmut]
+source_paths = ["mobilitylab/"]
+only_mutate = ["mobilitylab/{module}"]
+pytest_add_cli_args_test_selection = {tests}
+pytest_add_cli_args = ["-p", "no:cacheprovider", "-p", "no:nbval", "-o", "addopts=", "-x", "-q"]
+also_copy = ["conftest.py", "tests/"]
+"""
+
+
+def _stage(module: str, work: Path) -> Path:
+    stage = work / module.replace("/", "_").removesuffix(".py")
+    if stage.exists():
+        shutil.rmtree(stage)
+    stage.mkdir(parents=True)
+    shutil.copytree(ROOT / "mobilitylab", stage / "mobilitylab",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    shutil.copytree(ROOT / "tests", stage / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy2(ROOT / "conftest.py", stage / "conftest.py")
+    (stage / "pytest.ini").write_text("[pytest]\n")
+    (stage / "pyproject.toml").write_text(PYPROJECT.format(module=module, tests=json.dumps(MODULES[module])))
+    return stage
+
+
+def _results(stage: Path, env: dict) -> dict[str, str]:
+    out = subprocess.run(["mutmut", "results", "--all", "true"], cwd=stage, env=env, capture_output=True,
+                         text=True)
+    status: dict[str, str] = {}
+    for line in out.stdout.splitlines():
+        m = re.match(r"\s*(\S+): (.+)$", line)
+        if m:
+            status[m.group(1)] = m.group(2).strip()
+    return status
+
+
+def run_module(module: str, work: Path, max_children: int) -> dict:
+    stage = _stage(module, work)
+    env = dict(os.environ, PYTHONPATH=str(stage), MOBILITYLAB_NO_LIVE="1")
+    started = _dt.datetime.now(_dt.timezone.utc)
+    proc = subprocess.run(["mutmut", "run", "--max-children", str(max_children)], cwd=stage, env=env,
+                          capture_output=True, text=True)
+    status = _results(stage, env)
+    counts: dict[str, int] = {}
+    for s in status.values():
+        counts[s] = counts.get(s, 0) + 1
+    killed = counts.get("killed", 0) + counts.get("timeout", 0)
+    judged = killed + counts.get("survived", 0) + counts.get("suspicious", 0)
+    survivors = sorted(k for k, s in status.items() if s in ("survived", "suspicious"))
+    lines = []
+    for name in survivors:
+        diff = subprocess.run(["mutmut", "show", name], cwd=stage, env=env, capture_output=True, text=True)
+        lines.append(diff.stdout.rstrip())
+    sdir = HERE / "survivors"
+    sdir.mkdir(exist_ok=True)
+    (sdir / (module.replace("/", "_").removesuffix(".py") + ".txt")).write_text("\n\n".join(lines) + "\n")
+    seconds = (_dt.datetime.now(_dt.timezone.utc) - started).total_seconds()
+    return {"module": f"mobilitylab/{module}", "tests": MODULES[module], "date": started.date().isoformat(),
+            "mutants": len(status), "killed": killed, "survived": counts.get("survived", 0),
+            "no_tests": counts.get("no tests", 0), "other": {k: v for k, v in counts.items()
+                                                              if k not in ("killed", "timeout", "survived",
+                                                                           "no tests")},
+            "score": round(killed / judged, 4) if judged else None, "seconds": round(seconds),
+            "mutmut_exit": proc.returncode, "mutmut": _version()}
+
+
+def _version() -> str:
+    from importlib.metadata import version
+    return version("mutmut")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("modules", nargs="*", help="modules under mobilitylab/, e.g. core/linalg.py")
+    ap.add_argument("--all", action="store_true")
+    ap.add_argument("--list", action="store_true")
+    ap.add_argument("--work", default="/tmp/mobilitylab-mutation")
+    ap.add_argument("--max-children", type=int, default=2)
+    args = ap.parse_args(argv)
+    if args.list:
+        for m, t in MODULES.items():
+            print(f"{m:28} {' '.join(t)}")
+        return 0
+    modules = list(MODULES) if args.all else args.modules
+    bad = [m for m in modules if m not in MODULES]
+    if bad or not modules:
+        ap.error(f"unknown module {bad[0]!r} (see --list)" if bad else "name modules or use --all")
+    scores_file = HERE / "scores.json"
+    scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
+    for module in modules:
+        r = run_module(module, Path(args.work), args.max_children)
+        scores[r["module"]] = r
+        scores_file.write_text(json.dumps(dict(sorted(scores.items())), indent=1) + "\n")
+        print(f"{r['module']:40} {r['killed']:4}/{r['killed'] + r['survived']:<4} killed "
+              f"score {r['score']}  (no tests {r['no_tests']}, {r['seconds']} s)", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
