@@ -19,6 +19,7 @@ True
 
 from __future__ import annotations
 
+import functools
 import importlib
 import pkgutil
 from dataclasses import dataclass, field
@@ -59,10 +60,27 @@ def provider_modules() -> list[str]:
 
 
 def register(name: str, description: str, expected: dict[str, Any] | None = None,
-             source: str = "") -> Callable[[Callable[..., Mechanism]], Callable[..., Mechanism]]:
-    """Decorator: add a builder to the catalogue under ``name``."""
+             source: str = "", params: dict[str, Any] | None = None
+             ) -> Callable[[Callable[..., Mechanism]], Callable[..., Mechanism]]:
+    """Decorator: add a builder to the catalogue under ``name``.
+
+    ``params`` are keyword arguments the entry always passes to the builder, so
+    one builder serves several entries (``register(...)(builder)`` with other
+    ``params``); keywords given to :func:`build` override them.
+
+    >>> from mobilitylab.mechanisms.classic import revolute_loop
+    >>> _ = register("doctest: 7R loop", "a probe", {"grubler": 1}, "this doctest", params={"k": 7})(revolute_loop)
+    >>> build("doctest: 7R loop").m, build("doctest: 7R loop", k=6).m
+    (7, 6)
+    >>> del CATALOGUE["doctest: 7R loop"]
+    """
     def deco(fn: Callable[..., Mechanism]) -> Callable[..., Mechanism]:
-        CATALOGUE[name] = Entry(name, fn, description, dict(expected or {}), source)
+        builder = fn
+        if params:
+            @functools.wraps(fn)
+            def builder(**kw: Any) -> Mechanism:
+                return fn(**{**params, **kw})
+        CATALOGUE[name] = Entry(name, builder, description, dict(expected or {}), source)
         return fn
     return deco
 

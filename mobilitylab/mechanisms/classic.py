@@ -160,19 +160,9 @@ def _stewart_geometry() -> tuple[np.ndarray, np.ndarray]:
     return base, top
 
 
-@register("Stewart platform (UPS legs)", "six telescopic legs, universal joint at the base, ball at the top",
-          {"grubler": 6, "generic": 6, "instantaneous": 6, "defect": 0, "idle": 0}, "classical")
-def stewart_ups() -> Mechanism:
-    return _stewart("U")
-
-
-@register("Stewart platform (SPS legs)", "six telescopic legs with balls at both ends: each leg spins idly",
-          {"grubler": 12, "generic": 12, "instantaneous": 12, "defect": 0, "idle": 6}, "classical")
-def stewart_sps() -> Mechanism:
-    return _stewart("S")
-
-
-def _stewart(base_joint: str) -> Mechanism:
+def stewart(base_joint: str = "U") -> Mechanism:
+    """Stewart platform: six legs, each a ``base_joint`` (``"U"`` or ``"S"``) at the base, a prismatic joint
+    and a ball at the top."""
     base, top = _stewart_geometry()
     joints = []
     for i in range(6):
@@ -187,6 +177,15 @@ def _stewart(base_joint: str) -> Mechanism:
         joints.append(Joint("P", (f"cylinder{i + 1}", f"piston{i + 1}"), axis=d))
         joints.append(Joint("S", (f"piston{i + 1}", "platform"), point=top[i]))
     return Mechanism(joints, ground="base", name=f"Stewart platform ({base_joint}PS legs)")
+
+
+for _legs, _what, _expected in (
+        ("U", "universal joint at the base, ball at the top",
+         {"grubler": 6, "generic": 6, "instantaneous": 6, "defect": 0, "idle": 0}),
+        ("S", "balls at both ends: each leg spins idly",
+         {"grubler": 12, "generic": 12, "instantaneous": 12, "defect": 0, "idle": 6})):
+    register(f"Stewart platform ({_legs}PS legs)", f"six telescopic legs, {_what}", _expected, "classical",
+             params={"base_joint": _legs})(stewart)
 
 
 @register("Bennett linkage", "the overconstrained spatial 4R loop of Bennett",

@@ -291,6 +291,15 @@ class FourFourBars:
         return {"phi1": fb1.reference_input(), "phi2": fb2.reference_input(), "phi3": fb3.reference_input(),
                 "modes": (fb1.reference_mode(), fb2.reference_mode(), fb3.reference_mode())}
 
+    def reference_mechanism(self) -> Mechanism:
+        """The 12-body model (:meth:`mechanism`) at the :meth:`reference` configuration.
+
+        >>> FourFourBars.generic().reference_mechanism().m
+        16
+        """
+        r = self.reference()
+        return self.mechanism(r["phi1"], r["phi2"], r["phi3"], r["modes"])
+
     def jacobian(self, phi1: float, phi2: float, phi3: float, modes: Sequence[int],
                  h: float = 1e-6) -> np.ndarray:
         """``d(f1, f2)/d(phi1, phi2, phi3)`` by central differences (step ``h``)."""
@@ -513,17 +522,13 @@ def _register() -> None:
               "four bodies in a ring joined by four four-bars: 12 bodies, 16 revolutes (Fig. 4.5)",
               {"grubler": 1, "generic": 1, "instantaneous": 1, "defect": 0, "finite": 1}, "Sect. 4.2.3, (4.2)")
     def chain() -> Mechanism:
-        c = FourFourBars.generic()
-        r = c.reference()
-        return c.mechanism(r["phi1"], r["phi2"], r["phi3"], r["modes"])
+        return FourFourBars.generic().reference_mechanism()
 
     @register("chain of four parallelogram four-bars",
               "the ring of four four-bars with parallelograms: the bodies only translate, the rotations are dependent",
               {"grubler": 1, "generic": 1, "instantaneous": 2, "defect": 1, "finite": 2}, "Sect. 4.2.3, F = 2")
     def parallelogram_chain() -> Mechanism:
-        c = FourFourBars.parallelograms()
-        r = c.reference()
-        return c.mechanism(r["phi1"], r["phi2"], r["phi3"], r["modes"])
+        return FourFourBars.parallelograms().reference_mechanism()
 
 
 _register()

@@ -36,9 +36,9 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
-import scipy.linalg
 
 from mobilitylab.core.errors import MechanismError
+from mobilitylab.core.kinematics import exp_twist
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.core.screws import (
     DEFAULT_RTOL,
@@ -166,15 +166,6 @@ def platform_on_rods(base: np.ndarray, top: np.ndarray, name: str = "platform on
     return Mechanism(joints, ground="frame", name=name)
 
 
-def _pose(xi: np.ndarray) -> np.ndarray:
-    """4 x 4 pose ``exp`` of the twist coordinates ``xi = (omega, v)`` (v: velocity of the point at the origin)."""
-    M = np.zeros((4, 4))
-    w, v = xi[:3], xi[3:]
-    M[:3, :3] = [[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]
-    M[:3, 3] = v
-    return scipy.linalg.expm(M)
-
-
 @dataclass
 class PlatformStep:
     """Result of :func:`platform_step`.
@@ -238,7 +229,7 @@ def platform_step(base: np.ndarray, top: np.ndarray, direction: Sequence[float],
     xi = step * s
 
     def equations(x: np.ndarray) -> np.ndarray:
-        T = _pose(x)
+        T = exp_twist(x)
         moved = top @ T[:3, :3].T + T[:3, 3]
         return np.concatenate([(np.sum((moved - base) ** 2, axis=1) - L2) / scale, [s @ x - step]])
 
@@ -255,7 +246,7 @@ def platform_step(base: np.ndarray, top: np.ndarray, direction: Sequence[float],
         xi = xi - np.linalg.solve(J, g)
     else:
         raise MechanismError(f"platform_step did not converge in {max_iter} iterations (step too large?)")
-    T = _pose(xi)
+    T = exp_twist(xi)
     moved = top @ T[:3, :3].T + T[:3, 3]
     res = float(np.max(np.abs(np.linalg.norm(moved - base, axis=1) - np.sqrt(L2))))
     return PlatformStep(xi=xi, pose=T, screw=screw_axis_from_twist(xi), residual=res, iterations=it)
@@ -299,16 +290,12 @@ def five_rod_platform(arrangement: str = "generic") -> Mechanism:
     return platform_on_rods(*platform_geometry(arrangement), name=f"five-rod platform ({arrangement})")
 
 
-@register("five-rod platform, rods through one point", "the five rod axes pass through one point: d = 2",
-          {"grubler": 6, "generic": 6, "instantaneous": 8, "defect": 2, "idle": 5}, "Sect. 4.2.1")
-def five_rod_platform_point() -> Mechanism:
-    return five_rod_platform("through point")
-
-
-@register("five-rod platform, rods meeting two lines", "every rod axis meets the same two skew lines: d = 1",
-          {"grubler": 6, "generic": 6, "instantaneous": 7, "defect": 1, "idle": 5}, "Sect. 4.2.1 (computed)")
-def five_rod_platform_two_lines() -> Mechanism:
-    return five_rod_platform("two lines")
+register("five-rod platform, rods through one point", "the five rod axes pass through one point: d = 2",
+         {"grubler": 6, "generic": 6, "instantaneous": 8, "defect": 2, "idle": 5}, "Sect. 4.2.1",
+         params={"arrangement": "through point"})(five_rod_platform)
+register("five-rod platform, rods meeting two lines", "every rod axis meets the same two skew lines: d = 1",
+         {"grubler": 6, "generic": 6, "instantaneous": 7, "defect": 1, "idle": 5}, "Sect. 4.2.1 (computed)",
+         params={"arrangement": "two lines"})(five_rod_platform)
 
 
 @register("six-rod platform in a linear complex",

@@ -401,14 +401,6 @@ def _apply(H: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return pts @ H[:3, :3].T + H[:3, 3]
 
 
-def _rigid(R: np.ndarray, center: np.ndarray) -> np.ndarray:
-    """Homogeneous matrix of ``x -> center + R (x - center)``."""
-    H = np.eye(4)
-    H[:3, :3] = R
-    H[:3, 3] = center - R @ center
-    return H
-
-
 @dataclass
 class FoldedPatch:
     """A folded ``N x M`` patch (see :func:`folded_patch`).
@@ -643,8 +635,7 @@ def tile_planarity(vertices: np.ndarray) -> float:
 
 
 # --------------------------------------------------------------------------- catalogue
-@register("mobile tiling 3x3",
-          "3 x 3 tiles of a convex non-parallelogram quadrilateral, folded (phi1 = 0.6), "
+@register("mobile tiling 3x3", "3 x 3 tiles of a convex non-parallelogram quadrilateral, folded (phi1 = 0.6), "
           "tiles as bodies and sides as revolute joints",
           {"grubler": -12, "generic": 0, "instantaneous": 1, "defect": 13, "finite": 1},
           "Sect. 4.2.7 (Kokotsakis, Stachel)")

@@ -74,14 +74,11 @@ def joint_positions(mechanism: Mechanism) -> list[np.ndarray]:
 
     Examples
     --------
-    >>> from mobilitylab.core.model import Joint, Mechanism
-    >>> slider_crank = Mechanism([
-    ...     Joint("R", ("frame", "crank"), point=(0, 0)),
-    ...     Joint("R", ("crank", "rod"), point=(1, 1)),
-    ...     Joint("R", ("rod", "slider"), point=(3, 0)),
-    ...     Joint("P", ("slider", "frame"), axis=(1, 0))], motion="planar")
-    >>> joint_positions(slider_crank)[3].tolist()
-    [3.0, 0.0]
+    >>> from mobilitylab.core.io import load
+    >>> from mobilitylab.mechanisms.examples import path
+    >>> slider_crank = load(path("slider_crank"))
+    >>> [j.type for j in slider_crank.joints], joint_positions(slider_crank)[3].tolist()
+    (['R', 'R', 'R', 'P'], [2.8, 0.0])
     """
     if mechanism.motion != "planar":
         raise MechanismError(f"only planar mechanisms can be drawn; this one is {mechanism.motion}")
