@@ -670,6 +670,9 @@ def test_view3d_in_jupyter(browser: Browser, tmp_path: Path):
     try:
         page.set_content("<html><head><meta charset='utf-8'></head><body style='width: 900px'>"
                          "<div id='out0'></div><div id='out1'></div></body></html>")
+        # JupyterLab's notebook takes the arrow keys on the document and cancels them (seen in JupyterLab 4.6)
+        page.evaluate("() => document.addEventListener('keydown', e => { if (e.key.startsWith('Arrow')) "
+                      "e.preventDefault(); })")
         for k, html in enumerate(outputs):  # as @jupyterlab/rendermime renders trusted HTML
             page.evaluate(
                 """([id, html]) => { const host = document.getElementById(id); host.innerHTML = html;

@@ -205,6 +205,8 @@
         input.setAttribute('aria-valuetext', text(i));
         if (out) out.textContent = fmt(c.values[i], c.decimals) + c.unit;
       };
+      // JupyterLab's notebook handles arrow keys on the document (and cancels them): keep them for the slider
+      input.addEventListener('keydown', e => e.stopPropagation());
       input.addEventListener('input', () => { set(); show(); });
       input.addEventListener('change', () => { set(); show(); });
       set();
