@@ -104,13 +104,14 @@ def test_a_stray_field_is_named(motion: str, kind: str) -> None:
 def test_finite_mobility_of_one_joint(motion: str, kind: str) -> None:
     m = one_joint(motion, kind)
     result = finite_mobility(m)
-    if kind == "twists":     # first-order data only: the loop model exists, the finite mobility is null
-        assert result.mobility is None and "first-order freedoms only" in result.verdict
-        assert LoopModel(m).nvars == m.pairs[0].f
-    elif joint_type(motion, kind).finite:
-        assert result.mobility == m.pairs[0].f
+    spec = joint_type(motion, kind)
+    if spec.finite_unavailable:
+        assert result.mobility is None and spec.finite_unavailable in result.verdict
     else:
-        assert result.mobility is None and "unavailable" in result.verdict
+        assert result.mobility == m.pairs[0].f
+    if spec.finite:
+        assert LoopModel(m).nvars == m.pairs[0].f
+    else:
         with pytest.raises(MechanismError, match="finite motion is not defined"):
             LoopModel(m)
 

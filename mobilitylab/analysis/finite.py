@@ -232,7 +232,7 @@ from mobilitylab.analysis.instantaneous import (
     scale_vector,
 )
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.core.joints import joint_type, moved_geometry
+from mobilitylab.core.joints import JOINTS, joint_type, moved_geometry
 from mobilitylab.core.kinematics import group
 from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
 from mobilitylab.core.model import Mechanism, with_geometry
@@ -873,15 +873,10 @@ def _verdict(finite: int, F: int, ranks: Sequence[int], r0: int, idle: int = 0) 
 
 
 def _unavailable(mechanism: Mechanism) -> str | None:
-    """Why the finite mobility cannot be had, or ``None``."""
+    """Why the finite mobility cannot be had (the joint registry's reason, in registry order), or ``None``."""
     kinds = {j.type for j in mechanism.joints}
-    if _has_lines(mechanism):
-        return ("'lines' (point contact) joints; their finite motion depends on the contact surfaces, "
-                "which the mechanism does not give")
-    if "twists" in kinds:
-        return ("'twists' joints state first-order freedoms only; their finite motion is not given "
-                "(describe the joint by its type, for example R, P, U or S)")
-    return None
+    return next((spec.finite_unavailable for (motion, kind), spec in JOINTS.items()
+                 if motion == mechanism.motion and kind in kinds and spec.finite_unavailable), None)
 
 
 def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: float = DEFAULT_STEP,

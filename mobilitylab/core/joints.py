@@ -93,7 +93,10 @@ class JointType:
         of the count and ``D``.
     finite
         False when finite motion is not defined (``lines``: it depends on the
-        contact surfaces, which the file does not give).
+        contact surfaces, which the file does not give): no loop model.
+    finite_unavailable
+        Why :func:`~mobilitylab.analysis.finite.finite_mobility` gives no
+        number for a mechanism with this joint type (empty: it does).
     pole
         Name of the pole source (:mod:`mobilitylab.analysis.poles`) of a planar
         joint with one freedom.
@@ -112,6 +115,7 @@ class JointType:
     max_count: Callable[[int], int] | None = None
     freedom_of_count: Callable[[int, int], int] | None = None
     finite: bool = True
+    finite_unavailable: str = ""
     pole: str = "twist"
 
     @property
@@ -293,7 +297,9 @@ def _twists_entry(motion: str) -> JointType:
     return JointType("twists", motion, None, ("twists",), "general joint given by a basis of its freedom twists",
                      _given_twists(MOTIONS[motion]), {"twists": FieldMotion("twist", "each")},
                      count_field="twists", count_rule="number of twists", max_count=lambda D: D,
-                     freedom_of_count=lambda k, D: k)
+                     freedom_of_count=lambda k, D: k,
+                     finite_unavailable="'twists' joints state first-order freedoms only; their finite motion is "
+                                        "not given (describe the joint by its type, for example R, P, U or S)")
 
 
 _ENTRIES = [
@@ -312,7 +318,9 @@ _ENTRIES = [
               _planar_contact, {"normal": DIRECTION}),
     JointType("lines", "spatial", None, ("lines",), "point contacts or two-ball rods: one constraint line each",
               _contact_lines, count_field="lines", count_rule="6 - number of lines", max_count=lambda D: 6,
-              freedom_of_count=lambda k, D: 6 - k, finite=False),
+              freedom_of_count=lambda k, D: 6 - k, finite=False,
+              finite_unavailable="'lines' (point contact) joints; their finite motion depends on the contact "
+                                 "surfaces, which the mechanism does not give"),
     _twists_entry("spatial"),
     JointType("R", "planar", 1, ("point",), "revolute (hinge) about an axis", _planar_revolute,
               {"point": POINT}, pole="joint"),
