@@ -31,11 +31,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from mobilitylab.mechanisms import tilings as T  # noqa: E402
 from mobilitylab.analysis.finite import finite_mobility  # noqa: E402
 from mobilitylab.analysis.generic import generic_mobility  # noqa: E402
 from mobilitylab.analysis.grubler import grubler_of  # noqa: E402
 from mobilitylab.analysis.instantaneous import instantaneous_mobility  # noqa: E402
+from mobilitylab.mechanisms import tilings as T  # noqa: E402
 
 SIZES = [2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 100]
 QUICK_SIZES = [2, 3, 4, 6]

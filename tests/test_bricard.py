@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 from mobilitylab.analysis.report import analyze
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.mechanisms import bricard_trihedral as b
-from mobilitylab.viz import bricard_trihedral as vb
 from mobilitylab.mechanisms.chains import consistency_error
+from mobilitylab.viz import bricard_trihedral as vb
 
 phi1_in_range = st.floats(np.radians(-209.9), np.radians(29.9))
 branches = st.sampled_from([1, 2])

@@ -193,7 +193,8 @@ def _signature(page: Page, container_sel: str, control_sel: str) -> dict:
 
 def _short(sig: dict) -> str:
     """Readable form of a signature (image sources can be long data URLs)."""
-    imgs = [src if len(src) < 60 else f"{src[:30]}...({len(src)} chars, {hash(src) & 0xFFFF:04x})" for src in sig["imgs"]]
+    imgs = [src if len(src) < 60 else f"{src[:30]}...({len(src)} chars, {hash(src) & 0xFFFF:04x})"
+            for src in sig["imgs"]]
     return f"images {imgs}, text {sig['text'][:80]!r}"
 
 
@@ -273,7 +274,8 @@ def _operate_widget(page: Page, c: dict) -> list[str]:
         page.locator(control + " input").first.click()
     after = _wait_changed(page, container, control, before)
     if not _changed(before, after):
-        return [f"{c['kind']} {control} did not change what is shown (before: {_short(before)}; after: {_short(after)})"]
+        return [f"{c['kind']} {control} did not change what is shown "
+                f"(before: {_short(before)}; after: {_short(after)})"]
     return []
 
 
@@ -293,7 +295,8 @@ def _operate_animation(page: Page, c: dict) -> list[str]:
         root,
     )
     if no_icon:
-        problems.append(f"animation {root}: {no_icon} buttons without an icon (use mobilitylab.notebook.animation.animation_html)")
+        problems.append(f"animation {root}: {no_icon} buttons without an icon "
+                        f"(use mobilitylab.notebook.animation.animation_html)")
 
     def to_middle():
         slider.evaluate("s => { s.value = Math.floor(s.max / 2); s.dispatchEvent(new Event('input')); }")
@@ -592,7 +595,6 @@ def _exercise_view(page: Page, root: str, phi1_range=None, tol=0.0, wraps=False)
         control = page.locator(sel)
         text0 = control.get_attribute("aria-valuetext") or ""
         if c["kind"] == "select":
-            options = control.locator("option")
             current = control.evaluate("s => s.selectedIndex")
             control.select_option(index=0 if current else 1)
         else:
@@ -652,7 +654,7 @@ def test_view3d(docname: str, browser: Browser, base_url: str, html_dir: Path):
 
 
 def test_view3d_in_jupyter(browser: Browser, tmp_path: Path):
-    """The outputs of a kernel, shown as JupyterLab shows them (innerHTML, scripts re-created), work with no _static/."""
+    """A kernel's outputs, shown as JupyterLab shows them (innerHTML, scripts re-created), work without _static/."""
     import nbformat
     from nbclient import NotebookClient
 
@@ -690,7 +692,8 @@ def test_view3d_in_jupyter(browser: Browser, tmp_path: Path):
 def _site_weight():
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("site_weight", Path(__file__).resolve().parents[1] / "tools" / "site_weight.py")
+    spec = importlib.util.spec_from_file_location("site_weight",
+                                                  Path(__file__).resolve().parents[1] / "tools" / "site_weight.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mobilitylab.analysis import finite as finite_mod
 from mobilitylab.analysis.finite import LoopModel, finite_mobility, finite_motion
 from mobilitylab.analysis.instantaneous import instantaneous_mobility, loop_system
 from mobilitylab.analysis.report import analyze, report
-from mobilitylab.analysis import finite as finite_mod
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.kinematics import group
 from mobilitylab.core.model import Joint, Mechanism

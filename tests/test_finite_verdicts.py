@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_instantaneous_tolerance import ABOVE, triangle
 
 from mobilitylab.analysis.finite import VERDICTS, _verdict, finite_mobility
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.catalogue import build
 from mobilitylab.mechanisms.platform import platform_geometry, platform_on_rods
-from test_instantaneous_tolerance import ABOVE, triangle
 
 
 def fourbar_joints(points, names=("frame", "crank", "coupler", "rocker")):

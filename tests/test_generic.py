@@ -93,7 +93,9 @@ def test_planar_grid_of_pins_matches_rank_at_random_points():
     # pebble game must find exactly the redundancy that the rank finds
     rng = np.random.default_rng(11)
     N = 8
-    name = lambda i, j: f"n{i}_{j}"
+    def name(i, j):
+        return f"n{i}_{j}"
+
     joints = []
     for i in range(N):
         for j in range(N):

@@ -130,3 +130,35 @@ def test_all_names_exist(name: str) -> None:
     module = importlib.import_module(name)
     missing = [n for n in getattr(module, "__all__", []) if not hasattr(module, n)]
     assert not missing, f"{name}.__all__ lists names it does not define: {missing}"
+
+
+#: Import names of the distributions in pyproject.toml that differ from them.
+_IMPORT_NAME = {"PyYAML": "yaml", "ipython": "IPython", "myst-nb": "myst_nb"}
+_STDLIB = set(sys.stdlib_module_names) | {"__future__"}
+
+
+def _declared(groups: list[str]) -> set[str]:
+    """Import names of the base dependencies and the given extras of pyproject.toml."""
+    import re
+    import tomllib
+
+    project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    specs = list(project["dependencies"])
+    for group in groups:
+        specs += project["optional-dependencies"][group]
+    names = {re.match(r"[A-Za-z0-9_.-]+", spec).group(0) for spec in specs}
+    out = {_IMPORT_NAME.get(n, n) for n in names if n != "mobilitylab"}
+    return out | ({"mpl_toolkits"} if "matplotlib" in out else set())   # mpl_toolkits ships with matplotlib
+
+
+@pytest.mark.parametrize("layer, groups", [("core", []), ("analysis", []), ("mechanisms", []),
+                                           ("viz", ["viz"]), ("notebook", ["viz", "notebook"])])
+def test_dependencies_follow_the_layers(layer: str, groups: list[str]) -> None:
+    """A layer imports only the base dependencies and the extras named after it and the layers below."""
+    allowed = _declared(groups)
+    paths = [p for p in MODULES if layer_of(module_name(p)) == LAYERS.index(layer)]
+    if layer == "core":
+        paths += [PACKAGE / "cli.py", PACKAGE / "__init__.py", PACKAGE / "__main__.py"]
+    bad = sorted({f"{module_name(p)} imports {target.split('.')[0]}" for p in paths for _, target in imports(p)
+                  if target and target.split(".")[0] not in _STDLIB | {"mobilitylab"} | allowed})
+    assert not bad, "imports of packages that pyproject.toml does not declare for this layer:\n" + "\n".join(bad)

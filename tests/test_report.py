@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from test_instantaneous_tolerance import ABOVE, triangle
 
 from mobilitylab.analysis.finite import finite_mobility
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
@@ -15,7 +16,6 @@ from mobilitylab.analysis.report import ANALYSES, analyze
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.catalogue import build
-from test_instantaneous_tolerance import ABOVE, triangle
 
 
 @pytest.mark.parametrize("only", [None, ["instantaneous", "finite"], ["finite"], ["defect", "finite"]])

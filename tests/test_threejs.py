@@ -9,9 +9,9 @@ import pytest
 
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.kinematics import rotation
-from mobilitylab.mechanisms.chains import body_plates
 from mobilitylab.mechanisms import bricard_line as bl
 from mobilitylab.mechanisms import bricard_trihedral as tri
+from mobilitylab.mechanisms.chains import body_plates
 from mobilitylab.mechanisms.couplings import HomokineticCoupling, hooke_output_angle, shaft2_axis, sigma_normal
 from mobilitylab.notebook import viewer3d
 from mobilitylab.viz import threejs

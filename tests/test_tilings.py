@@ -12,8 +12,8 @@ from mobilitylab.analysis.grubler import grubler_of
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.mechanisms import tilings as T
-from mobilitylab.viz import tilings as VT
 from mobilitylab.mechanisms.catalogue import build, entries
+from mobilitylab.viz import tilings as VT
 
 Q = T.DEFAULT_QUAD
 

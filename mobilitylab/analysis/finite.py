@@ -495,7 +495,8 @@ class LoopModel:
         A joint's geometry moves with its first body ``a``; for ``U`` joints the
         second axis, for ``slot`` joints the slot direction and for ``twists``
         joints every later row move with the chain of the earlier rows, as its
-        registry entry says (:func:`mobilitylab.core.joints.moved_geometry`).  For a joint shared by more than two bodies the pair
+        registry entry says (:func:`mobilitylab.core.joints.moved_geometry`).  For a joint shared by more
+        than two bodies the pair
         with its first listed body is used.
         """
         q = np.asarray(q, float)
@@ -681,7 +682,7 @@ def _tangent_cone(Qs: np.ndarray, size: float, rng: np.random.Generator) -> list
     Returns ``(a, relative objective)`` for the accepted minima (objective
     ``sqrt(sum_j Q_j(a, a)^2) / size <= CONE_TOL``), best first.
     """
-    c, F = Qs.shape[0], Qs.shape[1]
+    F = Qs.shape[1]
     Qn = Qs / size if size > 0 else np.zeros_like(Qs)
     starts = [rng.normal(size=(CONE_STARTS, F))]
     eig = [np.linalg.eigh(Q)[1].T for Q in Qn]
@@ -1063,7 +1064,6 @@ def _finite_part(mechanism: Mechanism, inst_mobility: int | None, idle: int, *, 
         return out
     # second order
     W = U[:, r0:]
-    c = W.shape[1]
     S2 = sm.forms(V)
     Qs = np.einsum("rc,rab->cab", W, S2)
     out.second_order_forms = Qs

@@ -137,7 +137,9 @@ def _bracing(P: np.ndarray) -> list[tuple[int, int]]:
 
 
 def rigidity_matrix(framework: Framework) -> np.ndarray:
-    """``b x 2j`` matrix of the bar-length rates: row ``(i, k)`` has ``p_i - p_k`` at node ``i``, ``p_k - p_i`` at ``k``.
+    """``b x 2j`` matrix of the bar-length rates.
+
+    Row ``(i, k)`` has ``p_i - p_k`` at node ``i`` and ``p_k - p_i`` at ``k``.
 
     >>> F = Framework(np.array([[0, 0], [1, 0], [0, 1.0]]), ["a", "b", "c"], [(0, 1), (1, 2), (0, 2)], ["x"] * 3)
     >>> rigidity_matrix(F).shape
@@ -197,7 +199,8 @@ def framework_mobility(framework: Framework, rtol: float = DEFAULT_RTOL) -> Fram
                            self_stresses=len(framework.bars) - rank, stresses=stresses)
 
 
-def rod_forces(mechanism: Mechanism, stress: dict[str, np.ndarray], rods: Sequence[str] | None = None) -> dict[str, float]:
+def rod_forces(mechanism: Mechanism, stress: dict[str, np.ndarray],
+               rods: Sequence[str] | None = None) -> dict[str, float]:
     """Axial forces in the two-pin bodies (rods) for a self-stress of the rank analysis.
 
     Parameters

@@ -42,16 +42,16 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from collections.abc import Sequence
 from typing import Any, Callable
 
 import numpy as np
 
 from mobilitylab.analysis.grubler import grubler_of
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
+from mobilitylab.core.linalg import DEFAULT_RTOL
 from mobilitylab.core.model import Mechanism
 
 DENSE_MAX_ENTRIES = 250_000

@@ -188,7 +188,8 @@ def headline(result: dict[str, Any]) -> str:
     if fin is not None:
         F = fin
         if verdict.startswith("shaky") and inst is not None and inst > fin:
-            state = f"shaky, {_plural(inst - fin, 'first-order motion')} that {'does' if inst - fin == 1 else 'do'} not extend"
+            verb = "does" if inst - fin == 1 else "do"
+            state = f"shaky, {_plural(inst - fin, 'first-order motion')} that {verb} not extend"
         elif verdict.startswith("singular") and inst is not None:
             state = f"singular, the rank changes here: {inst} first-order, {fin} finite"
         else:

@@ -36,10 +36,10 @@ line that names the file and the field):
 ...     {"type": "R", "bodies": ["a", "b"], "point": [0, 0]}]})
 >>> m.n, m.ground
 (2, 'a')
->>> mechanism_from_dict({"joints": [{"type": "Q", "bodies": ["a", "b"]}]})
+>>> mechanism_from_dict({"joints": [{"type": "Q", "bodies": ["a", "b"]}]})  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-mobilitylab.core.errors.MechanismError: joint #1: unknown joint type 'Q' for a spatial mechanism (field 'type' must be one of 'R', 'P', 'H', 'C', 'U', 'S', 'E', 'lines', 'twists')
+mobilitylab.core.errors.MechanismError: joint #1: unknown joint type 'Q' for a spatial mechanism (field 'type' must ...
 """
 
 from __future__ import annotations
@@ -126,7 +126,8 @@ def mechanism_from_dict(data: Any) -> Mechanism:
     for i, item in enumerate(raw):
         if not isinstance(item, dict):
             raise MechanismFileError(f"joint #{i + 1}: must be an object with 'type' and 'bodies'")
-        probe = Joint(str(item.get("type", "?")), (), name=item.get("name") if isinstance(item.get("name"), str) else None)
+        name = item.get("name") if isinstance(item.get("name"), str) else None
+        probe = Joint(str(item.get("type", "?")), (), name=name)
         where = joint_label(probe, i)
         if "name" in item and not isinstance(item["name"], str):
             raise MechanismFileError(f"{where}: field 'name' must be a string")

@@ -131,7 +131,8 @@ class JointType:
         """The freedom ``f`` of ``joint`` that Grübler's formula uses (counted for ``lines``/``twists``).
 
         >>> from mobilitylab.core.model import Joint
-        >>> joint_type("spatial", "lines").nominal_freedom(Joint("lines", ("a", "b"), lines=[[[0, 0, 0], [1, 0, 0]]]), "j")
+        >>> contact = Joint("lines", ("a", "b"), lines=[[[0, 0, 0], [1, 0, 0]]])
+        >>> joint_type("spatial", "lines").nominal_freedom(contact, "joint 'contact'")
         5
         """
         if self.freedom is not None:
@@ -366,10 +367,12 @@ def descriptions() -> dict[str, str]:
 def joint_type(motion: str, kind: str, where: str = "joint") -> JointType:
     """The registry entry of ``kind`` for ``motion``, or a one-line error naming the allowed types.
 
-    >>> joint_type("planar", "S")
+    The error names the types allowed for the motion (here ``'R', 'P', 'slot', 'twists'``):
+
+    >>> joint_type("planar", "S", "joint 'A'")
     Traceback (most recent call last):
     ...
-    mobilitylab.core.errors.MechanismError: joint: unknown joint type 'S' for a planar mechanism (field 'type' must be one of 'R', 'P', 'slot', 'twists')
+    mobilitylab.core.errors.MechanismError: joint 'A': unknown joint type 'S' for a planar mechanism (field 'type' ...
     """
     try:
         return JOINTS[(motion, kind)]

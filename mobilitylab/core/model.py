@@ -58,7 +58,7 @@ from mobilitylab.core.joints import GEOMETRY_FIELDS, JOINTS, MOTIONS, descriptio
 
 JOINT_TYPES: dict[str, dict[str, int | str]] = {
     motion: {kind: JOINTS[(motion, kind)].freedom_text for kind in names(motion)} for motion in MOTIONS}
-"""Joint types allowed for each motion type, with their freedom ``f`` (read from :data:`~mobilitylab.core.joints.JOINTS`)."""
+"""Joint types allowed for each motion type, with their freedom ``f`` (from :data:`~mobilitylab.core.joints.JOINTS`)."""
 
 JOINT_DESCRIPTIONS: dict[str, str] = descriptions()
 """One-line description of each joint type (read from :data:`~mobilitylab.core.joints.JOINTS`)."""

@@ -300,7 +300,10 @@ def solve(phi1: float, branch: int = 2) -> ChainConfiguration:
 
 
 def mechanism(phi1: float = 0.3, branch: int = 2) -> Mechanism:
-    """The mechanism (six R joints, body 0 fixed) at ``phi1`` on ``branch``, for :func:`~mobilitylab.analysis.report.analyze`."""
+    """The mechanism (six R joints, body 0 fixed) at ``phi1`` on ``branch``.
+
+    Give it to :func:`~mobilitylab.analysis.report.analyze`.
+    """
     return to_mechanism(solve(phi1, branch))
 
 
@@ -499,7 +502,7 @@ def body_plates(config: ChainConfiguration, leg: float = 0.5) -> np.ndarray:
 
 
 def collisions(config: ChainConfiguration, leg: float = 0.5) -> list[dict[str, Any]]:
-    """Colliding plate pairs at one pose (:func:`mobilitylab.mechanisms.chains.plate_collisions` on :func:`body_plates`).
+    """Colliding plate pairs at one pose (:func:`~mobilitylab.mechanisms.chains.plate_collisions`, these plates).
 
     Neighbouring plates may touch along their common hinge; any other common
     point is a collision.

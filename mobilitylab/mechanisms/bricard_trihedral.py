@@ -334,7 +334,10 @@ def plane_symmetry_error(config: ChainConfiguration, pair: tuple[int, int]) -> f
 
 
 def collisions(phi1: float, branch: int, gamma: float, edge: float = 1.0) -> list[dict[str, Any]]:
-    """Colliding flap pairs at one pose (zero-thickness plates, :func:`mobilitylab.mechanisms.chains.plate_collisions`)."""
+    """Colliding flap pairs at one pose (zero-thickness plates).
+
+    See :func:`~mobilitylab.mechanisms.chains.plate_collisions`.
+    """
     return chain3d.plate_collisions(configuration(phi1, branch, edge), flap_length(gamma, edge))
 
 

@@ -386,12 +386,11 @@ def fig_4_7(samples: int = 481) -> Figure:
 # --------------------------------------------------------------------------- Figs. 4.8-4.10
 def _line_chain(ax: Any, cfg: Any, title: str, cube: bool = True, leg: float = 0.5) -> None:
     """The line-symmetric chain: triangular plates, thick joint axes (hinges), numbers and P."""
+    import matplotlib.patheffects as pe
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     from mobilitylab.mechanisms import bricard_line as bl
     from mobilitylab.viz.chains import BODY_COLORS
-
-    import matplotlib.patheffects as pe
 
     if cube:
         _cube(ax, cfg.points)
@@ -530,8 +529,7 @@ def fig_4_12(Q: Sequence[Sequence[float]] | None = None) -> Figure:
     """Fig. 4.12: (a) the tiling of Q with Q' and t1, t2; (b) clusters 1-4 around O1-O4."""
     from matplotlib.patches import Polygon
 
-    from mobilitylab.mechanisms.tilings import (DEFAULT_QUAD, as_quad, flat_patch, q_prime,
-                                                tiling_translations)
+    from mobilitylab.mechanisms.tilings import DEFAULT_QUAD, as_quad, flat_patch, q_prime, tiling_translations
 
     A = as_quad(DEFAULT_QUAD if Q is None else Q)
     fig = _figure(7.0, 3.9)

@@ -13,9 +13,9 @@ import numpy as np
 
 from mobilitylab.core.kinematics import rotation
 from mobilitylab.mechanisms.couplings import (
-    HomokineticCoupling,
     E1,
     E3,
+    HomokineticCoupling,
     hooke_output_angle,
     shaft2_axis,
     sigma_normal,
@@ -26,7 +26,9 @@ from mobilitylab.viz.renderer import FrameRenderer, set_cube_limits
 
 @dataclass
 class CouplingRenderer(FrameRenderer):
-    """Side-by-side 3-D view of the homokinetic coupling and Hooke's joint, for :func:`~mobilitylab.notebook.explorer.frame_explorer`.
+    """Side-by-side 3-D view of the homokinetic coupling and Hooke's joint.
+
+    For :func:`~mobilitylab.notebook.explorer.frame_explorer`:
 
     ``renderer(phi1=..., beta=...)`` (angles in degrees) returns one reused
     matplotlib figure: left the plane-symmetric coupling (closure solved by

@@ -366,7 +366,7 @@ def _draw_slider(sketch: _Sketch, joint: Any, p: np.ndarray) -> None:
 
 
 JOINT_SYMBOLS: dict[str, Callable[..., None]] = {"R": _draw_pin, "slot": _draw_slot, "P": _draw_slider}
-"""How each planar joint type is drawn, ``symbol(sketch, joint, point)``; a new planar joint type adds its symbol here."""
+"""How each planar joint type is drawn, ``symbol(sketch, joint, point)`` (a new planar joint type adds one)."""
 
 
 def _draw_legend(ax: Any, groups: list[list[str]]) -> None:

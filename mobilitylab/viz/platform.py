@@ -53,7 +53,9 @@ def draw_platform(base: np.ndarray, top: np.ndarray, ax: Any = None, *, screw: S
 
 
 def draw_wheel_suspension(ax: Any = None, *, screw: bool = True) -> Any:
-    """Schematic 3-D drawing of the five-link suspension of :func:`~mobilitylab.mechanisms.platform.wheel_suspension_geometry`.
+    """Schematic 3-D drawing of the five-link suspension.
+
+    The geometry is :func:`~mobilitylab.mechanisms.platform.wheel_suspension_geometry`.
 
     With ``screw=True`` the carrier's screw axis of (4.6)–(4.7) is drawn as well.
     """

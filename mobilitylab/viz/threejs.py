@@ -35,7 +35,6 @@ True
 from __future__ import annotations
 
 import base64
-import itertools
 import json
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
@@ -432,7 +431,8 @@ def ball(center: Sequence[float], radius: float, subdivisions: int = 2) -> tuple
     return np.asarray(s.vertices) + np.asarray(center, float), np.asarray(s.faces)
 
 
-def slab(origin: Sequence[float], a: Sequence[float], b: Sequence[float], thickness: float) -> tuple[np.ndarray, np.ndarray]:
+def slab(origin: Sequence[float], a: Sequence[float], b: Sequence[float],
+         thickness: float) -> tuple[np.ndarray, np.ndarray]:
     """Vertices and faces of a thin box: the parallelogram ``origin + s a + t b`` thickened along its normal.
 
     >>> v, f = slab([0, 0, 0], [1, 0, 0], [0, 1, 0], 0.1)
@@ -658,7 +658,8 @@ def _bearing(x: float) -> tuple[np.ndarray, np.ndarray]:
     return slab([x - 0.1, -0.3, 0.0], [0.2, 0, 0], [0, 0.6, 0], 0.6)
 
 
-def _yoke(direction: int, arm_axis: int, half: float, reach: float, radius: float) -> list[tuple[np.ndarray, np.ndarray]]:
+def _yoke(direction: int, arm_axis: int, half: float, reach: float,
+          radius: float) -> list[tuple[np.ndarray, np.ndarray]]:
     """A fork in body coordinates: a bar across at ``x = direction * reach`` and two prongs to the cross."""
     e = np.zeros(3)
     e[arm_axis] = half
@@ -678,6 +679,7 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
     has shafts 1, 2 and the cross.  The plot shows both transmission ratios
     ``dphi_2/dphi_1`` at the chosen ``beta``.
     """
+    from mobilitylab.core.kinematics import rotation
     from mobilitylab.mechanisms.couplings import (
         E1,
         E3,
@@ -687,7 +689,6 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
         hooke_ratio,
         shaft2_axis,
     )
-    from mobilitylab.core.kinematics import rotation
 
     cp = coupling or HomokineticCoupling()
     betas = np.asarray(betas_deg, float)

@@ -11,7 +11,9 @@ from mobilitylab.core.model import Mechanism
 
 def draw_rod_forces(mechanism: Mechanism, forces: dict[str, float], ax=None, *, mechanism_drawing: bool = True,
                     width: float = 6.0):
-    """Draw the axial forces of :func:`~mobilitylab.analysis.framework.rod_forces` on the mechanism: red for tension, blue for compression.
+    """Draw the axial forces of :func:`~mobilitylab.analysis.framework.rod_forces` on the mechanism.
+
+    Red for tension, blue for compression.
 
     Line widths are proportional to ``|force|`` (the largest gets ``width``
     points); every rod is labelled with its force.  Returns the axes; the
