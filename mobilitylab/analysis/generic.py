@@ -632,7 +632,7 @@ def _elimination_order(mechanism: Mechanism) -> list[str]:
 def modular_generic(mechanism: Mechanism, draws: int = DRAWS, seed: int = 0) -> GenericResult:
     """Generic mobility by the exact rank mod :data:`PRIME` at ``draws`` random realisations (module notes).
 
-    Raises :class:`MechanismError` when the elimination would exceed :data:`MAX_FRONT_ENTRIES`.
+    Raises :class:`~mobilitylab.core.errors.MechanismError` when the elimination would exceed :data:`MAX_FRONT_ENTRIES`.
 
     >>> from mobilitylab.core.model import Joint, Mechanism
     >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar", ground="A")

@@ -162,17 +162,20 @@ def fig_4_2() -> Figure:
     from mobilitylab.viz.platform import draw_platform
 
     base, top = platform_geometry("generic")
-    fig = _figure(6.4, 5.6)
+    fig = _figure(6.4, 5.0)
     ax = fig.add_subplot(projection="3d")
     screw = platform_complex(base, top).screw_axis()
     draw_platform(base, top, ax, screw=screw)
+    for t in ax.texts:                      # the rod numbers of draw_platform
+        t.set_fontsize(13)
     for i, p in enumerate(top, start=1):
         _label(ax, p + [0, 0, 0.15], f"$P_{i}$", color="C1", ha="center", fontsize=14)
-    _label(ax, base.mean(axis=0) + [0, 0, -0.45], "frame (body 0)", ha="center", color="k")
-    _label(ax, top.mean(axis=0) + [0, 0, 0.45], "platform", ha="center", color="C1")
+    _label(ax, base.mean(axis=0) + [0, 0, -0.7], "frame (body 0)", ha="center", color="k")
+    _label(ax, top.mean(axis=0) + [0, 0, 0.6], "platform", ha="center", color="C1")
     _label(ax, screw.point + 1.6 * screw.direction, f"screw axis, p = {screw.pitch:.2f}", color="C3")
     ax.set_axis_off()
     ax.view_init(elev=18, azim=-60)
+    ax.set_box_aspect((1, 1, 1), zoom=1.45)
     if ax.get_legend() is not None:
         ax.get_legend().remove()
     fig.subplots_adjust(left=0, right=1, top=1, bottom=0)
