@@ -80,6 +80,7 @@ def test_check_list():
 
 def test_check_vector3_and_screw():
     assert check_vector3((1, 2, 3), "point P").tolist() == [1.0, 2.0, 3.0]
+    assert check_vector3([1, 2, 3], "p").dtype == float and check_screw(range(6)).dtype == float
     assert refused(check_vector3, (1, 2), "point P") == "point P must be 3 finite numbers, got (1, 2)"
     assert refused(check_vector3, (1, 2, np.nan), "point P").startswith("point P must be 3 finite numbers")
     assert check_screw(range(6)).tolist() == [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]

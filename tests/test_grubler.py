@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 
 from mobilitylab.analysis.grubler import (
     grubler,
+    grubler_of,
     mobility_one_joint_count,
     simple_loop_freedom,
     tree_freedom,
@@ -77,3 +78,14 @@ def test_five_rod_platform_count():
 def test_bad_dimension():
     with pytest.raises(MechanismError, match="D must be 6"):
         grubler(3, [1, 1], D=4)
+
+
+def test_grubler_of_a_mechanism_counts_its_pairs():
+    """(4.2) for the planar four-bar (book: F = 1) and (4.1) for it counted as spatial (F = -2, d = 3)."""
+    from mobilitylab.mechanisms.catalogue import build
+
+    assert grubler_of(build("planar four-bar")) == 1
+    spatial = build("planar four-bar as spatial")
+    assert grubler_of(spatial) == -2 and grubler_of(spatial, defect=3) == 1
+    assert grubler_of(build("two systems sharing the fixed body")) == 0      # shared pins expanded
+    assert mobility_one_joint_count() == 7                                     # D = 6 by default

@@ -126,3 +126,17 @@ def test_sparse_norm_estimate_is_close_to_the_largest_singular_value():
         est = sparse_norm_estimate(A)
         assert 0.95 * smax <= est <= smax * (1 + 1e-12)
     assert sparse_norm_estimate(sps.csr_matrix((3, 3))) == 0.0
+
+
+def test_rank_and_null_space_edges():
+    from fractions import Fraction
+
+    from mobilitylab.core.linalg import null_space, rank_and_null_space
+
+    r, N, s = rank_and_null_space(np.zeros((0, 3)))           # no equations: everything is free
+    assert r == 0 and np.allclose(N, np.eye(3)) and s.size == 0
+    assert rank_and_null_space(np.diag([1.0, 0.25]), rtol=0.25)[0] == 1      # equality does not count
+    assert rank_and_null_space(np.diag([1.0, 0.25]), rtol=0.2499)[0] == 2
+    assert rank_and_null_space([[Fraction(1), Fraction(2)], [Fraction(2), Fraction(4)]])[0] == 1
+    M = np.diag([1.0, 3e-9])
+    assert null_space(M).shape == (0, 2) and null_space(M, rtol=1e-8).shape == (1, 2)
