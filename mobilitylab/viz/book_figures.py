@@ -437,23 +437,33 @@ def fig_4_8() -> Figure:
 
 
 def fig_4_9(samples: int = 601) -> Figure:
-    """Fig. 4.9: phi2k and phi3k (k = 1, 2) against phi1 by (4.37) and (4.34)."""
+    """Fig. 4.9: phi2k and phi3k (k = 1, 2) against phi1 by (4.37) and (4.34).
+
+    ``phi_3`` is drawn in ``(-270, 90]`` degrees so that every curve is
+    continuous; the cube position (Fig. 4.8) and the second configuration
+    (Fig. 4.10a) at ``phi_1 = 0`` are marked, and the bounds of ``phi_1``.
+    """
     from mobilitylab.mechanisms import bricard_line as bl
 
     phi1 = np.linspace(bl.PHI1_MIN, bl.PHI1_MAX, samples)
-    fig = _figure(6.4, 4.4)
+    fig = _figure(6.6, 4.6)
     ax = fig.add_subplot()
     for k, style in ((1, "--"), (2, "-")):
         angles = np.degrees(np.array([bl.joint_angles(p, k) for p in phi1]))
-        angles[1:][np.abs(np.diff(angles, axis=0)) > 180] = np.nan     # no line across the +-180 deg cut
-        ax.plot(np.degrees(phi1), angles[:, 1], style, color="C0", lw=2, label=rf"$\varphi_{{2_{k}}}$")
-        ax.plot(np.degrees(phi1), angles[:, 2], style, color="C1", lw=2, label=rf"$\varphi_{{3_{k}}}$")
+        phi3 = np.where(angles[:, 2] > 90, angles[:, 2] - 360, angles[:, 2])
+        ax.plot(angles[:, 0], angles[:, 1], style, color="C0", lw=2, label=rf"$\varphi_{{2_{k}}}$")
+        ax.plot(angles[:, 0], phi3, style, color="C1", lw=2, label=rf"$\varphi_{{3_{k}}}$")
+    for bound in (bl.PHI1_MIN, bl.PHI1_MAX):
+        ax.axvline(np.degrees(bound), color="0.6", lw=0.8)
+    ax.plot([0, 0], [0, 90], "ko", ms=5)
+    ax.annotate("Fig. 4.8", (0, 0), (25, -40), fontsize=12, arrowprops=dict(arrowstyle="->"))
+    ax.annotate("Fig. 4.10a", (0, 90), (25, 130), fontsize=12, arrowprops=dict(arrowstyle="->"))
     ax.set_xlabel(r"$\varphi_1$ [deg]")
     ax.set_ylabel("angle [deg]")
+    ax.set_yticks(np.arange(-270, 181, 45))
     ax.grid(alpha=0.4)
-    ax.legend(ncol=2, loc="best", fontsize=14)
-    ax.set_title(r"$k = 1$ dashed, $k = 2$ solid (through the cube position)")
-    ax.set_yticks(np.arange(-180, 181, 45))
+    ax.legend(ncol=2, loc="lower left", fontsize=14)
+    ax.set_title(r"$k = 1$ dashed, $k = 2$ solid; bounds of $\varphi_1$ in grey")
     fig.subplots_adjust(left=0.12, right=0.97, top=0.9, bottom=0.13)
     return _finish(fig)
 
