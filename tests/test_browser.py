@@ -23,6 +23,7 @@ which is how the explorer was tested on a throw-away notebook.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
@@ -111,8 +112,9 @@ def html_dir(tmp_path_factory) -> Path:
         assert (path / "index.html").exists(), f"MOBILITYLAB_HTML={given} holds no built book"
         return path
     out = tmp_path_factory.mktemp("book")
+    # strictly, as CI builds it: every warning is an error
     cmd = [sys.executable, "-c", "from jupyter_book.cli.main import main; main()",
-           "build", str(BOOK), "--path-output", str(out)]
+           "build", str(BOOK), "--path-output", str(out), "-W", "-n", "--keep-going"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
     assert proc.returncode == 0, f"book build failed:\n{proc.stdout[-6000:]}\n{proc.stderr[-6000:]}"
     return out / "_build" / "html"
@@ -183,12 +185,17 @@ return true;
 
 
 def _signature(page: Page, container_sel: str, control_sel: str) -> dict:
-    return json.loads(
+    sig = json.loads(
         page.evaluate(
             "([a, b]) => window.__mlabSignature(document.querySelector(a), document.querySelector(b))",
             [container_sel, control_sel],
         )
     )
+    # the rendered pixels of every visible image (a widget image gets a new blob: src for the same picture)
+    imgs = page.locator(container_sel + " img")
+    sig["pixels"] = [hashlib.sha1(imgs.nth(k).screenshot(animations="disabled")).hexdigest()
+                     for k in range(imgs.count()) if imgs.nth(k).is_visible()]
+    return sig
 
 
 def _short(sig: dict) -> str:
@@ -200,7 +207,7 @@ def _short(sig: dict) -> str:
 
 def _changed(before: dict, after: dict) -> bool:
     if before["imgs"] or after["imgs"]:
-        return before["imgs"] != after["imgs"]
+        return before["pixels"] != after["pixels"]
     return before["text"] != after["text"]
 
 
