@@ -237,7 +237,7 @@
     groups.forEach(g => box.expandByObject(g));
     const sphere = box.getBoundingSphere(new T.Sphere());
     const [az, el_] = data.view.map(d => d * Math.PI / 180);
-    const dist = sphere.radius / Math.sin(camera.fov * Math.PI / 360) * 0.75;
+    const dist = sphere.radius / Math.sin(camera.fov * Math.PI / 360) / (data.zoom || 1);
     camera.position.set(sphere.center.x + dist * Math.cos(el_) * Math.cos(az),
                         sphere.center.y + dist * Math.cos(el_) * Math.sin(az),
                         sphere.center.z + dist * Math.sin(el_));

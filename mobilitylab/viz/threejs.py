@@ -220,6 +220,9 @@ class PosedScene:
     view
         Initial camera direction ``(azimuth, elevation)`` in degrees about the
         ``z`` axis, which points up on the screen.
+    zoom
+        Magnification of the first view (1: the bounding sphere of the first
+        pose just fits).
     notes
         Lines of text shown under the readout.
     """
@@ -233,6 +236,7 @@ class PosedScene:
     plot: Plot | None = None
     view: tuple[float, float] = (-60.0, 25.0)
     notes: list[str] = field(default_factory=list)
+    zoom: float = 1.3
 
     def __post_init__(self) -> None:
         self.rotations = np.asarray(self.rotations, float)
@@ -284,7 +288,7 @@ class PosedScene:
         q, t, tscale = _pack_poses(self.rotations, self.translations)
         out: dict[str, Any] = {
             "title": self.title, "bodies": bodies, "frames": self.n_frames, "q": q, "t": t, "tscale": tscale,
-            "view": list(self.view), "notes": list(self.notes),
+            "view": list(self.view), "zoom": float(self.zoom), "notes": list(self.notes),
             "controls": [{"key": c.key, "label": c.label, "values": [round(v, 6) for v in c.values],
                           "unit": c.unit, "decimals": c.decimals, "kind": c.kind, "initial": c.initial}
                          for c in self.controls],
@@ -697,7 +701,7 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
     p, u, s = np.asarray(cp.p1, float), np.asarray(cp.u1, float), np.asarray(cp.s0, float)
     u = u / np.linalg.norm(u)
     shift = np.array([0.0, offset, 0.0])
-    r_shaft, r_arm, r_axis = 0.09, 0.06, 0.035
+    r_shaft, r_arm, r_axis = 0.12, 0.08, 0.04
 
     def shaft_pieces(sign: float) -> list:
         pieces = [tube([sign * L, 0, 0], [0, 0, 0], r_shaft)]
@@ -711,11 +715,12 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
     sh2 = shaft_pieces(1.0) + [tube([q[0], 0, 0], q, r_arm)]
     bodies = [
         Body3D("0", [merge_parts([_bearing(-L)], _color(0))],
-               [Label("0", [-L, 0, 0.5]), Label("plane-symmetric coupling", [-L - 0.3, 0, 1.0], "note")], _color(0)),
+               [Label("0", [-L, 0, 0.55]), Label("R3", [-L, 0, -0.6], "joint"),
+                Label("plane-symmetric coupling", [-L - 0.3, 0, 1.05], "note")], _color(0)),
         Body3D("1", [merge_parts(sh1 + [ball([0, 0, 0], 0.22)], _color(1)),
                      merge_parts([tube(p - 0.45 * u, p + 0.45 * u, r_axis)], AXIS_COLOR)],
-               [Label("1", [-0.5 * L, 0, 0.15]), Label("R1", p + 0.5 * u, "joint"), Label("S1", [0, 0, -0.3], "joint"),
-                Label("R3", [-L, 0, -0.3], "joint")], _color(1)),
+               [Label("1", [-0.5 * L, 0, 0.15]), Label("R1", p + 0.5 * u, "joint"),
+                Label("S1", [0, 0, -0.3], "joint")], _color(1)),
         Body3D("2", [merge_parts(sh2, _color(2)), merge_parts([tube(q - 0.45 * v, q + 0.45 * v, r_axis)], AXIS_COLOR)],
                [Label("2", [0.5 * L, 0, 0.15]), Label("R2", q + 0.5 * v, "joint")], _color(2)),
         Body3D("3", [merge_parts([tube(p, s, r_arm), ball(s, 0.13)], _color(3))],
@@ -787,5 +792,5 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
     plot = Plot("φ1 [°]", "dφ2/dφ1", (0.0, 360.0), (ymin, ymax), _ticks(0, 360, 45), _ticks(ymin, ymax, 0.1),
                 groups, np.repeat(np.arange(len(betas)), len(phi1s)), markers, ["#0072B2", "#D55E00"])
     return PosedScene("Homokinetic coupling (Sect. 4.2.6, in front) and Hooke's joint (behind)", bodies, Rs, ts,
-                      controls, readouts, plot, view=(-100.0, 42.0),
+                      controls, readouts, plot, view=(-100.0, 42.0), zoom=1.45,
                       notes=["the flags on the shafts show their turning angles; drag to turn, wheel or pinch to zoom"])
