@@ -444,43 +444,50 @@ def _annihilator(S: np.ndarray) -> tuple[np.ndarray, int]:
 
 
 # --------------------------------------------------------------------------- random realisations
-def _random_twists(motion: str, kind: str, f: int, rng: np.random.Generator) -> np.ndarray:
-    """Random twist basis (rows, mod p) of one joint of the given type: polynomial of degree <= 2."""
+def _random_twists(motion: str, kind: str, f: int, count: int, rng: np.random.Generator) -> np.ndarray:
+    """Random twist bases (shape ``(count, f, D)``, mod p) of ``count`` joints of one type.
+
+    Polynomial of degree at most 2 in the random data (module notes).
+    """
     def r(*shape: int) -> np.ndarray:
-        return rng.integers(0, PRIME, size=shape, dtype=np.int64)
-    z3 = np.zeros(3, np.int64)
+        return rng.integers(0, PRIME, size=(count, *shape), dtype=np.int64)
+
+    def cat(*parts: np.ndarray) -> np.ndarray:
+        return np.concatenate(parts, axis=-1)
+
+    zero = np.zeros((count, 3), np.int64)
     if motion == "spatial":
         if kind in ("R", "H", "C"):
             p, u = r(3), r(3)
             m = _cross(p, u)
             if kind == "H":
                 m = (m + _mulmod(r(1), u)) % PRIME
-            rows = [np.concatenate([u, m])]
+            rows = [cat(u, m)]
             if kind == "C":
-                rows.append(np.concatenate([z3, u]))
-            return np.array(rows)
+                rows.append(cat(zero, u))
+            return np.stack(rows, axis=1)
         if kind == "P":
-            return np.concatenate([z3, r(3)])[None, :]
+            return cat(zero, r(3))[:, None, :]
         if kind == "U":
             p, U = r(3), r(2, 3)
-            return np.hstack([U, _cross(p[None, :], U)])
+            return cat(U, _cross(p[:, None, :], U))
         if kind == "S":
             p = r(3)
-            E = np.eye(3, dtype=np.int64)
-            return np.hstack([E, _cross(p[None, :], E)])
+            E = np.broadcast_to(np.eye(3, dtype=np.int64), (count, 3, 3))
+            return cat(E, _cross(p[:, None, :], E))
         if kind == "E":
             n, ab = r(3), r(2, 3)
-            inplane = _cross(n[None, :], ab)
-            return np.vstack([np.concatenate([n, z3]), np.hstack([np.zeros((2, 3), np.int64), inplane])])
+            return np.concatenate([cat(n, zero)[:, None, :], cat(np.zeros((count, 2, 3), np.int64),
+                                                               _cross(n[:, None, :], ab))], axis=1)
     elif motion == "planar":
         if kind in ("R", "slot"):
-            x, y = r(2)
-            rows = [np.array([1, y, (-x) % PRIME], np.int64)]
+            xy = r(2)
+            rows = [np.stack([np.ones(count, np.int64), xy[:, 1], (-xy[:, 0]) % PRIME], axis=-1)]
             if kind == "slot":
-                rows.append(np.concatenate([[0], r(2)]))
-            return np.array(rows)
+                rows.append(cat(np.zeros((count, 1), np.int64), r(2)))
+            return np.stack(rows, axis=1)
         if kind == "P":
-            return np.concatenate([[0], r(2)])[None, :]
+            return cat(np.zeros((count, 1), np.int64), r(2))[:, None, :]
     elif motion == "spherical" and kind == "R":
         return r(1, 3)
     if kind == "twists":
@@ -488,31 +495,80 @@ def _random_twists(motion: str, kind: str, f: int, rng: np.random.Generator) -> 
     raise AssertionError((motion, kind))  # pragma: no cover - the model validates the types
 
 
+def _annihilators(S: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+    """:func:`_annihilator` of a batch ``S`` (``(B, f, D)``): rows ``(D - f, D)`` and ``rank(S)`` per joint.
+
+    Gauss-Jordan on all joints at once, with the pivot columns of the first one (joints
+    of one type share their zero pattern); a joint with a zero pivot there (probability
+    at most ``f / p`` for a generic one) is eliminated alone.
+    """
+    B, f, D = S.shape
+    orig, S = S, S.copy()
+    alone = np.zeros(B, bool)
+    pcols: list[int] = []
+    for c in range(f):
+        nz = np.flatnonzero(S[0, c])
+        if nz.size == 0:
+            alone[:] = True
+            break
+        col = int(nz[0])
+        pcols.append(col)
+        piv = S[:, c, col]
+        alone |= piv == 0
+        inv = np.array([pow(int(v), -1, PRIME) if v else 0 for v in piv], np.int64)
+        S[:, c, :] = _mulmod(S[:, c, :], inv[:, None])
+        for r in range(f):
+            if r != c:
+                fac = S[:, r, col].copy()
+                S[:, r, :] = (S[:, r, :] - _mulmod(fac[:, None], S[:, c, :])) % PRIME
+    out: list[np.ndarray] = []
+    ranks = np.full(B, f)
+    if len(pcols) == f:
+        free = [c for c in range(D) if c not in pcols]
+        W = np.zeros((B, D - f, D), np.int64)
+        for k, c in enumerate(free):
+            W[:, k, c] = 1
+            W[:, k, pcols] = (-S[:, :, c]) % PRIME
+        out = [W[i] for i in range(B)]
+    else:
+        out = [np.zeros((0, D), np.int64)] * B
+    for i in np.flatnonzero(alone):
+        out[i], ranks[i] = _annihilator(orig[i])
+    return out, ranks
+
+
 def _constraint_rows(mechanism: Mechanism, rng: np.random.Generator) -> tuple[list[np.ndarray], int, int]:
     """Per pair the constraint rows ``W`` (mod p) of one random realisation.
 
     Also returns the rows of the full system (``D`` per twist-type pair, one per
     line) and the joint freedoms that the realisation lost (``f - rank S``).
+    Joints of one type are drawn together.
     """
     motion = mechanism.motion
+    first: dict[int, int] = {}
+    for k, pair in enumerate(mechanism.pairs):
+        first.setdefault(pair.index, k)
+    groups: dict[tuple[str, int], list[int]] = {}
+    for i, k in first.items():
+        j = mechanism.joints[i]
+        size = len(j.lines) if j.type == "lines" else mechanism.pairs[k].f
+        groups.setdefault((j.type, size), []).append(i)
     per_joint: dict[int, tuple[np.ndarray, int]] = {}
-    rows, lost = 0, 0
-    out = []
-    for pair in mechanism.pairs:
+    for (kind, size), idx in groups.items():
+        if kind == "lines":
+            p, d = (rng.integers(0, PRIME, size=(len(idx), size, 3), dtype=np.int64) for _ in range(2))
+            rows_ = np.concatenate([_cross(p, d), d], axis=-1)
+            per_joint.update({i: (rows_[n], 0) for n, i in enumerate(idx)})
+        else:
+            Ws, ranks = _annihilators(_random_twists(motion, kind, size, len(idx), rng))
+            per_joint.update({i: (Ws[n], size - int(ranks[n])) for n, i in enumerate(idx)})
+    rows, lost, out = 0, 0, []
+    for k, pair in enumerate(mechanism.pairs):
         j = mechanism.joints[pair.index]
-        if pair.index not in per_joint:
-            if j.type == "lines":
-                k = len(j.lines)
-                p, d = rng.integers(0, PRIME, size=(2, k, 3), dtype=np.int64)
-                per_joint[pair.index] = (np.hstack([_cross(p, d), d]), 0)
-            else:
-                S = _random_twists(motion, j.type, pair.f, rng)
-                W, rk = _annihilator(S)
-                per_joint[pair.index] = (W, pair.f - rk)
         W, lo = per_joint[pair.index]
         out.append(W)
         rows += len(j.lines) if j.type == "lines" else mechanism.D
-        lost += lo
+        lost += lo                      # every pair of a shared pin has the joint's rates
     return out, rows, lost
 
 
@@ -632,7 +688,8 @@ def _elimination_order(mechanism: Mechanism) -> list[str]:
 def modular_generic(mechanism: Mechanism, draws: int = DRAWS, seed: int = 0) -> GenericResult:
     """Generic mobility by the exact rank mod :data:`PRIME` at ``draws`` random realisations (module notes).
 
-    Raises :class:`~mobilitylab.core.errors.MechanismError` when the elimination would exceed :data:`MAX_FRONT_ENTRIES`.
+    Raises :class:`~mobilitylab.core.errors.MechanismError` when the elimination would exceed
+    :data:`MAX_FRONT_ENTRIES` or :data:`MAX_FRONT_WORK`.
 
     >>> from mobilitylab.core.model import Joint, Mechanism
     >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar", ground="A")
