@@ -195,7 +195,7 @@ def test_parallel_bars_of_different_lengths_are_shaky():
                                          (triangles((1.0, 1.0, 1.0)), 1), (build("Bennett linkage"), 1)],
                          ids=["two bars", "unequal bars", "equal bars", "bennett"])
 def test_slicing_alone_agrees_with_the_second_order_test(monkeypatch, m, expected):
-    monkeypatch.setattr(finite_mod, "_prestress", lambda Qs, rng: (-1.0, None))
+    monkeypatch.setattr(finite_mod._second_order, "_prestress", lambda Qs, rng: (-1.0, None))
     r = finite_mobility(m)
     assert r.method == "slicing and continuation"
     assert r.mobility == expected
@@ -476,7 +476,7 @@ def test_nonconvex_cluster_cannot_move():
 def test_false_second_order_flexes_do_not_extend(monkeypatch, m):
     """Without the prestress test, and with every direction passed off as second order, the
     corrections along them must still fail: these mechanisms have no configuration nearby."""
-    monkeypatch.setattr(finite_mod, "_prestress", lambda Qs, rng: (-1.0, None))
+    monkeypatch.setattr(finite_mod._second_order, "_prestress", lambda Qs, rng: (-1.0, None))
     r = finite_mobility(m)
     assert (r.mobility, r.verdict) == (0, SHAKY)
     assert not any(s.get("tangent_cone") for s in r.slices)          # the true cone is empty
@@ -487,7 +487,7 @@ def test_false_second_order_flexes_do_not_extend(monkeypatch, m):
         A = np.vstack([np.eye(F), rng.normal(size=(4, F))])
         return [(a / np.linalg.norm(a), 0.0) for a in A]
 
-    monkeypatch.setattr(finite_mod, "_tangent_cone", every_direction)
+    monkeypatch.setattr(finite_mod._second_order, "_tangent_cone", every_direction)
     r = finite_mobility(m)
     assert (r.mobility, r.verdict) == (0, SHAKY)
     cone = [s for s in r.slices if s.get("tangent_cone")]
