@@ -256,11 +256,11 @@ MAX_DENSE_ENTRIES = 20_000_000
 """Largest dense matrix (numbers, about 160 MB) that the finite analysis of one loop part allocates."""
 
 # the pieces (defined after the constants above, which they import)
-from mobilitylab.analysis.finite._model import LoopModel  # noqa: E402
 from mobilitylab.analysis.finite import _numerics, _second_order  # noqa: E402, F401
-from mobilitylab.analysis.finite._second_order import _prestress, _tangent_cone  # noqa: E402, F401
 from mobilitylab.analysis.finite._decide import FiniteResult, _verdict, finite_mobility  # noqa: E402, F401
+from mobilitylab.analysis.finite._model import LoopModel  # noqa: E402
 from mobilitylab.analysis.finite._motion import MotionPath, finite_motion  # noqa: E402
+from mobilitylab.analysis.finite._second_order import _prestress, _tangent_cone  # noqa: E402, F401
 
 __all__ = ["DEFAULT_STEP", "DEFAULT_MOTION_STEP", "RESIDUAL_FACTOR", "MAX_NEWTON", "CONE_TOL", "CONE_STARTS",
            "CONE_ITERATIONS", "MAX_CONE_DIRECTIONS", "VERDICTS", "MAX_DENSE_ENTRIES", "LoopModel",

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -236,8 +236,8 @@ class LoopModel:
         A joint's geometry moves with its first body ``a``; for ``U`` joints the
         second axis, for ``slot`` joints the slot direction and for ``twists``
         joints every later row move with the chain of the earlier rows, as its
-        registry entry says (:func:`mobilitylab.core.joints.moved_geometry`).  For a joint shared by more than two bodies the pair
-        with its first listed body is used.
+        registry entry says (:func:`mobilitylab.core.joints.moved_geometry`).  For a joint shared by more
+        than two bodies the pair with its first listed body is used.
         """
         q = np.asarray(q, float)
         _, _, T, joints = self._evaluate(q, jacobian=False)

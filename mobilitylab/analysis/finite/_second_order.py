@@ -53,7 +53,7 @@ def _tangent_cone(Qs: np.ndarray, size: float, rng: np.random.Generator) -> list
     Returns ``(a, relative objective)`` for the accepted minima (objective
     ``sqrt(sum_j Q_j(a, a)^2) / size <= CONE_TOL``), best first.
     """
-    c, F = Qs.shape[0], Qs.shape[1]
+    F = Qs.shape[1]
     Qn = Qs / size if size > 0 else np.zeros_like(Qs)
     starts = [rng.normal(size=(CONE_STARTS, F))]
     eig = [np.linalg.eigh(Q)[1].T for Q in Qn]
