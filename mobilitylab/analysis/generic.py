@@ -83,8 +83,8 @@ exact (above).
 
 Examples
 --------
->>> from mobilitylab.mechanisms.catalogue import build
->>> g = generic_mobility(build("two systems sharing the fixed body"))
+>>> import mobilitylab as ml
+>>> g = ml.generic_mobility(ml.build("two systems sharing the fixed body"))
 >>> g.mobility, g.redundant, g.method
 (1, 1, 'pebble game (Tay)')
 

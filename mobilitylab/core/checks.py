@@ -22,7 +22,13 @@ from mobilitylab.core.errors import MechanismError
 
 
 def check_vector(value: Any, size: int, where: str, field_name: str) -> np.ndarray:
-    """Check a coordinate vector: right length, all finite numbers."""
+    """Check a coordinate vector: right length, all finite numbers.
+
+    >>> check_vector([1, 2], 3, "joint 'A'", "point")
+    Traceback (most recent call last):
+    ...
+    mobilitylab.core.errors.MechanismError: joint 'A': field 'point' must have 3 coordinates, got 2 coordinates
+    """
     if isinstance(value, (str, bytes, dict)):
         raise MechanismError(f"{where}: field {field_name!r} must be a list of {size} numbers")
     if isinstance(value, (list, tuple)) and any(isinstance(x, (str, bytes, bool, np.bool_)) for x in value):
@@ -40,6 +46,11 @@ def check_vector(value: Any, size: int, where: str, field_name: str) -> np.ndarr
 
 
 def check_unit(value: Any, size: int, where: str, field_name: str) -> np.ndarray:
+    """A checked direction (:func:`check_vector`), divided by its length; the zero vector is an error.
+
+    >>> check_unit([3, 4], 2, "joint 'P'", "axis")
+    array([0.6, 0.8])
+    """
     arr = check_vector(value, size, where, field_name)
     norm = float(np.linalg.norm(arr))
     if norm == 0.0:
@@ -48,6 +59,11 @@ def check_unit(value: Any, size: int, where: str, field_name: str) -> np.ndarray
 
 
 def check_number(value: Any, where: str, field_name: str) -> float:
+    """A finite real number (not a boolean, not a string).
+
+    >>> check_number(0.25, "joint 'H'", "pitch")
+    0.25
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise MechanismError(f"{where}: field {field_name!r} must be a number")
     if not np.isfinite(value):
@@ -56,6 +72,11 @@ def check_number(value: Any, where: str, field_name: str) -> float:
 
 
 def check_list(value: Any, where: str, field_name: str) -> list:
+    """A non-empty list (or tuple or array) as a list.
+
+    >>> check_list((1, 2), "joint 'U'", "axes")
+    [1, 2]
+    """
     if isinstance(value, (str, bytes, dict)) or not isinstance(value, (list, tuple, np.ndarray)):
         raise MechanismError(f"{where}: field {field_name!r} must be a list")
     if len(value) == 0:
@@ -64,6 +85,11 @@ def check_list(value: Any, where: str, field_name: str) -> list:
 
 
 def check_vector3(x: Any, what: str) -> np.ndarray:
+    """Three finite numbers as a float array; the message names ``what``.
+
+    >>> check_vector3((0, 0, 1), "direction")
+    array([0., 0., 1.])
+    """
     a = np.asarray(x, dtype=float)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise MechanismError(f"{what} must be 3 finite numbers, got {x!r}")
@@ -71,6 +97,11 @@ def check_vector3(x: Any, what: str) -> np.ndarray:
 
 
 def check_screw(x: Any, what: str = "screw") -> np.ndarray:
+    """Six finite numbers (a line, twist or wrench) as a float array; the message names ``what``.
+
+    >>> check_screw([0, 0, 1, 0, 0, 0]).shape
+    (6,)
+    """
     a = np.asarray(x, dtype=float)
     if a.shape != (6,) or not np.all(np.isfinite(a)):
         raise MechanismError(f"{what} must be 6 finite numbers (first part, second part), got shape {a.shape}")
