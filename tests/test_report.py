@@ -88,3 +88,33 @@ def test_self_stresses_are_json_ready_and_drop_zero_joints():
     loose = analyze(triangle(ABOVE), rtol=1e-7, only=["instantaneous"])
     for fx, fy, _ in loose["self_stresses"][0].values():
         assert abs(fx) == 1.0 and fy == 0.0
+
+
+KEYS = {"name", "motion", "ground", "bodies", "joints", "sum_f", "loops", "topology", "grubler", "generic",
+        "generic_method", "rigid_subsystems", "instantaneous", "defect", "rank", "dependent_constraints",
+        "self_stresses", "idle", "idle_bodies", "finite", "finite_idle", "finite_without_idle", "verdict",
+        "finite_evidence", "rtol", "notes"}
+
+
+def test_every_key_is_always_there():
+    m = build("planar four-bar")
+    counts = analyze(m, only=["counts"])
+    assert set(counts) == KEYS
+    assert all(counts[k] is None for k in KEYS - {"name", "motion", "ground", "bodies", "joints", "sum_f",
+                                                 "loops", "topology", "rtol", "notes"})
+    assert set(analyze(m)) == KEYS
+
+
+@pytest.mark.parametrize("only", [["instantaneous"], ["idle"], ["finite"], ["defect"]])
+def test_each_geometric_analysis_needs_the_geometry(only):
+    m = Mechanism([Joint("R", (f"b{i}", f"b{(i + 1) % 4}")) for i in range(4)], motion="planar")
+    r = analyze(m, only=only)
+    assert r["notes"] == ["no geometry (or not for every joint): only the counts are given"]
+    assert r["instantaneous"] is None and r["idle"] is None and r["finite"] is None
+
+
+def test_finite_idle_counts():
+    """Stewart platform with SPS legs: 12 finite freedoms, 6 of them idle leg spins (Sect. 4.2.5)."""
+    r = analyze(build("Stewart platform (SPS legs)"), only=["finite"])
+    assert (r["finite"], r["finite_idle"], r["finite_without_idle"], r["verdict"]) == (12, 6, 6, "mobile")
+    assert r["finite_evidence"]["argument"] == "constant rank (implicit function theorem)"
