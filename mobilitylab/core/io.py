@@ -85,8 +85,31 @@ def printable(text: Any) -> str:
     return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
 
 
+def _all_numbers_fine(value: Any) -> bool:
+    """True when :func:`_check_numbers` has nothing to say (a fast walk that builds no paths)."""
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        t = type(v)
+        if t is float:
+            if not (abs(v) <= MAX_MAGNITUDE):       # also NaN
+                return False
+        elif t is int:
+            if abs(v) > MAX_MAGNITUDE:
+                return False
+        elif t is list:
+            stack.extend(v)
+        elif t is dict:
+            stack.extend(v.values())
+        elif v is not None and t is not str:
+            return False
+    return True
+
+
 def _check_numbers(value: Any, path: str) -> None:
     """Every number finite and in range, no booleans anywhere (iterative: no recursion limit)."""
+    if _all_numbers_fine(value):
+        return
     stack = [(value, path)]
     while stack:
         v, where = stack.pop()

@@ -364,14 +364,14 @@ class Mechanism:
         pts = []
         for j in self.joints:
             if j.point is not None:
-                pts.append(np.pad(np.asarray(j.point, float), (0, 3 - len(j.point))))
+                pts.append([*(float(c) for c in j.point), *[0.0] * (3 - len(j.point))])
             if j.lines is not None:
                 for item in j.lines:
                     p = item["point"] if isinstance(item, dict) else item[0]
-                    pts.append(np.asarray(p, float))
+                    pts.append([float(c) for c in p])
         if not pts:
             return 1.0
-        P = np.array(pts)
+        P = np.array(pts, float)
         r = float(np.max(np.linalg.norm(P - P.mean(axis=0), axis=1)))
         return r if r > 0 else 1.0
 
