@@ -84,7 +84,7 @@ def _results(stage: Path, env: dict) -> dict[str, str]:
     return status
 
 
-def run_module(module: str, work: Path, max_children: int) -> dict:
+def run_module(module: str, work: Path, max_children: int, show: int = 40) -> dict:
     stage = _stage(module, work)
     env = dict(os.environ, PYTHONPATH=str(stage), MOBILITYLAB_NO_LIVE="1")
     started = _dt.datetime.now(_dt.timezone.utc)
@@ -98,9 +98,12 @@ def run_module(module: str, work: Path, max_children: int) -> dict:
     judged = killed + counts.get("survived", 0) + counts.get("suspicious", 0)
     survivors = sorted(k for k, s in status.items() if s in ("survived", "suspicious"))
     lines = []
-    for name in survivors:
-        diff = subprocess.run(["mutmut", "show", name], cwd=stage, env=env, capture_output=True, text=True)
-        lines.append(diff.stdout.rstrip())
+    for k, name in enumerate(survivors):
+        if k < show:
+            diff = subprocess.run(["mutmut", "show", name], cwd=stage, env=env, capture_output=True, text=True)
+            lines.append(diff.stdout.rstrip())
+        else:
+            lines.append(f"# {name}: {status[name]} (diff: mutmut show {name}, in {stage})")
     sdir = HERE / "survivors"
     sdir.mkdir(exist_ok=True)
     (sdir / (module.replace("/", "_").removesuffix(".py") + ".txt")).write_text("\n\n".join(lines) + "\n")
@@ -126,6 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--list", action="store_true")
     ap.add_argument("--work", default="/tmp/mobilitylab-mutation")
     ap.add_argument("--max-children", type=int, default=2)
+    ap.add_argument("--show", type=int, default=40, help="survivors listed with their diff (the rest by name)")
     args = ap.parse_args(argv)
     if args.list:
         for m, t in MODULES.items():
@@ -138,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     scores_file = HERE / "scores.json"
     scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
     for module in modules:
-        r = run_module(module, Path(args.work), args.max_children)
+        r = run_module(module, Path(args.work), args.max_children, args.show)
         scores[r["module"]] = r
         scores_file.write_text(json.dumps(dict(sorted(scores.items())), indent=1) + "\n")
         print(f"{r['module']:40} {r['killed']:4}/{r['killed'] + r['survived']:<4} killed "
