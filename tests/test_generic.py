@@ -243,3 +243,20 @@ def test_helical_keeps_its_pitch_and_universal_its_meeting_axes():
         m = Mechanism([_random_joint(kinds[i], f"b{i}", f"b{(i + 1) % len(kinds)}", rng)
                        for i in range(len(kinds))])
         assert modular_generic(m).mobility == instantaneous_mobility(m).mobility
+
+
+@pytest.mark.parametrize("data, generic, idle", [(WEDGE, 1, 0), (SHARED_PIN, 1, 1)])
+def test_issue_reproducers_through_the_command_line(tmp_path, data, generic, idle):
+    import json
+    import subprocess
+    import sys
+
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps(data))
+    proc = subprocess.run([sys.executable, "-m", "mobilitylab", "analyze", str(path), "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert (out["generic"], out["instantaneous"], out["idle"]) == (generic, 1, idle)
+    assert out["generic_method"].startswith("exact rank mod p at random realisations")
+    assert out["rigid_subsystems"] == ([] if data is WEDGE else [["A", "C"]])
