@@ -4,7 +4,7 @@
 * ``instantaneous`` on a mechanism of 500 bodies: under 2 s.
 
 Run ``python benchmarks/bench_core.py`` (or ``run(quick=True)`` for a smoke
-run).  Results go to ``benchmarks/results/core.json`` when run as a script.
+run).  Results go to ``mobilitylab/notebook/benchmark_results/core.json`` when run as a script.
 The mechanisms are random (seeded): a random spanning tree plus random extra
 joints, joint types drawn from R, U and S (spatial) with random geometry.
 """
@@ -95,6 +95,6 @@ if __name__ == "__main__":
     result = run(quick=quick)
     print(json.dumps(result, indent=1))
     if not quick:
-        out = Path(__file__).resolve().parent / "results" / "core.json"
+        out = Path(__file__).resolve().parents[1] / "mobilitylab" / "notebook" / "benchmark_results" / "core.json"
         out.write_text(json.dumps(result, indent=1) + "\n")
         print(f"written to {out}")

@@ -10,7 +10,7 @@ Each analysis grows through the sizes until one run takes longer than
 ``limit`` seconds (default 2 s); ``generic`` and ``grubler`` go to 100 x 100.
 No timing is asserted: run it by hand,
 
-    python benchmarks/bench_scaling.py          # writes benchmarks/results/scaling.json
+    python benchmarks/bench_scaling.py          # writes mobilitylab/notebook/benchmark_results/scaling.json
 
 or as a smoke run with ``run(quick=True)`` (small sizes, nothing written).
 """
@@ -109,7 +109,7 @@ def run(quick: bool = False, limit: float = 2.0, memory: bool = True) -> dict[st
 
 def main() -> None:
     res = run()
-    out = Path(__file__).resolve().parent / "results" / "scaling.json"
+    out = Path(__file__).resolve().parents[1] / "mobilitylab" / "notebook" / "benchmark_results" / "scaling.json"
     out.parent.mkdir(exist_ok=True)
     out.write_text(json.dumps(res, indent=1, default=str))
     for name, a in res["analyses"].items():

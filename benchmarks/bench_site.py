@@ -72,5 +72,5 @@ if __name__ == "__main__":
     res = run(quick="--quick" in sys.argv)
     print(json.dumps(res, indent=1))
     if "--quick" not in sys.argv:
-        (ROOT / "benchmarks" / "results").mkdir(exist_ok=True)
-        (ROOT / "benchmarks" / "results" / "site.json").write_text(json.dumps(res, indent=1) + "\n")
+        (ROOT / "mobilitylab" / "notebook" / "benchmark_results").mkdir(exist_ok=True)
+        (ROOT / "mobilitylab" / "notebook" / "benchmark_results" / "site.json").write_text(json.dumps(res, indent=1) + "\n")

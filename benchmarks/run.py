@@ -1,6 +1,6 @@
 """Run every benchmark (``benchmarks/bench_*.py``) and record the figures.
 
-    python benchmarks/run.py            # full sizes; writes benchmarks/results/<name>.json
+    python benchmarks/run.py            # full sizes; writes mobilitylab/notebook/benchmark_results/<name>.json
     python benchmarks/run.py --quick    # small sizes, a smoke run (nothing written)
     python benchmarks/run.py core sliders   # only some of them
 
@@ -18,6 +18,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
+RESULTS = HERE.parent / "mobilitylab" / "notebook" / "benchmark_results"   # package data (the book reads it)
 
 
 def load(name: str):
@@ -31,7 +32,7 @@ def main(argv: list[str]) -> int:
     quick = "--quick" in argv
     names = [a for a in argv if not a.startswith("--")] or sorted(
         p.stem[len("bench_"):] for p in HERE.glob("bench_*.py"))
-    (HERE / "results").mkdir(exist_ok=True)
+    RESULTS.mkdir(exist_ok=True)
     failed = []
     for name in names:
         t = time.perf_counter()
@@ -45,7 +46,7 @@ def main(argv: list[str]) -> int:
         print(json.dumps(result, indent=1, default=str))
         print(f"   ({time.perf_counter() - t:.1f} s)", flush=True)
         if not quick:
-            (HERE / "results" / f"{name}.json").write_text(json.dumps(result, indent=1, default=str) + "\n")
+            (RESULTS / f"{name}.json").write_text(json.dumps(result, indent=1, default=str) + "\n")
     return 1 if failed else 0
 
 

@@ -28,7 +28,16 @@ This module holds the user's vocabulary; each name is imported on first use, so
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 from typing import Any
+
+# One BLAS thread by default (unless the user chose, or numpy is already loaded, when it
+# has no effect): the analyses make thousands of LAPACK calls on small matrices, for which
+# OpenBLAS's threaded mode is several times slower (measured: the sparse elimination of a
+# 40 x 40 framework takes 0.6 s of CPU with one thread and 3.5 s with two, on two cores).
+if "numpy" not in sys.modules:
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 #: Public name -> module that defines it.
 _EXPORTS = {

@@ -593,41 +593,52 @@ def constraint_system(mechanism: Mechanism) -> ConstraintSystem:
 
 
 class SelfStresses(Sequence):
-    """The self-stresses of the sparse path: a sparse basis, shown one stress at a time.
+    """The self-stresses of the sparse path: the factorisation that found them, one stress at a time.
 
-    ``stresses[i]`` is the dict of :attr:`InstantaneousResult.self_stresses` (for
-    every joint by its key, the wrench it carries, scaled so that the largest
-    component is 1), built from column ``i`` of ``basis`` when asked for;
-    ``len(stresses)`` is the number of independent self-stresses.
-
-    Attributes
-    ----------
-    basis
-        ``scipy.sparse`` matrix, ``(D * m, count)``: for joint ``k`` the rows
-        ``D k, ..., D k + D - 1`` hold its wrench in scaled twist coordinates
-        (the left null space of the joint equations, see :func:`joint_equations`).
+    ``len(stresses)`` is the number of independent self-stresses (the nullity of
+    the transposed joint equations, known once they are factorised).
+    ``stresses[i]`` is the dict of ``InstantaneousResult.self_stresses`` (for every
+    joint by its key, the wrench it carries, scaled so that the largest component
+    is 1), back-substituted from the factorisation when asked for (one pass over
+    its steps); iterating, or :attr:`basis`, computes the whole sparse basis once.
     """
 
-    def __init__(self, basis: Any, mechanism: Mechanism, scale: np.ndarray) -> None:
-        self.basis = basis.tocsc()
+    def __init__(self, factor: Any, mechanism: Mechanism, scale: np.ndarray) -> None:
+        self.factor = factor
         self._keys = [p.key for p in mechanism.pairs]
         self._motion = mechanism.motion
         self._scale = scale
         self._D = mechanism.D
+        self._basis: Any = None
+
+    @property
+    def basis(self) -> Any:
+        """``scipy.sparse`` CSC matrix ``(D * m, count)``: for joint ``k`` the rows ``D k .. D k + D - 1``
+        hold its wrench in scaled twist coordinates (left null space of :func:`joint_equations`)."""
+        if self._basis is None:
+            self._basis = self.factor.null_space(sparse=True)
+        return self._basis
 
     def __len__(self) -> int:
-        return self.basis.shape[1]
+        return self.factor.nullity
 
     def __getitem__(self, i):  # type: ignore[override]
         if isinstance(i, slice):
             return [self[j] for j in range(*i.indices(len(self)))]
         if not -len(self) <= i < len(self):
             raise IndexError("self-stress index out of range")
-        y = self.basis[:, i % len(self)].toarray().reshape(-1, self._D) * self._scale
-        return _wrench_dict(y, self._keys, self._motion)
+        i %= len(self)
+        col = (self._basis[:, i].toarray() if self._basis is not None
+               else self.factor.null_vectors([i]))
+        return _wrench_dict(col.reshape(-1, self._D) * self._scale, self._keys, self._motion)
+
+    def __iter__(self):
+        B = self.basis
+        for i in range(len(self)):
+            yield _wrench_dict(B[:, i].toarray().reshape(-1, self._D) * self._scale, self._keys, self._motion)
 
     def __repr__(self) -> str:
-        return f"SelfStresses({len(self)} independent, {self.basis.nnz} nonzeros)"
+        return f"SelfStresses({len(self)} independent)"
 
 
 def _wrench_dict(wrench_rows: np.ndarray, keys: list[str], motion: str) -> dict[str, np.ndarray]:
@@ -713,8 +724,9 @@ def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool |
     dependent: list[str] | None = None
     if self_stress:
         ET = joint_equations(mechanism, scale)
-        efac = sparse_factor(ET, np.repeat(np.arange(len(pairs)), D), rtol, pivot_columns=True)
-        stresses = SelfStresses(efac.null_space(sparse=True), mechanism, scale)
+        # one group per joint as given (a pin shared by p bodies is p - 1 pairs, eliminated together)
+        efac = sparse_factor(ET, np.repeat([p.index for p in pairs], D), rtol, pivot_columns=True)
+        stresses = SelfStresses(efac, mechanism, scale)
         comp = COMPONENTS[mechanism.motion]
         free = np.setdiff1d(np.arange(ET.shape[1]), efac.pivots)
         dependent = [f"{pairs[c // D].key}: {comp[c % D]}" for c in free]

@@ -170,6 +170,32 @@ class SparseFactor:
         """Dimension of the null space, ``columns - rank``."""
         return self.shape[1] - self.rank
 
+    def null_vectors(self, ids: Any) -> np.ndarray:
+        """Only the basis vectors ``ids`` of :meth:`null_space` (dense columns), one pass over the steps.
+
+        >>> import scipy.sparse as sps
+        >>> f = sparse_factor(sps.csr_matrix(np.array([[1.0, 1.0, 0.0, 0.0]])))
+        >>> bool(np.allclose(f.null_vectors([1]), f.null_space()[:, [1]]))
+        True
+        """
+        ids = np.atleast_1d(np.asarray(ids, int))
+        n = self.shape[1]
+        F = sum(st[4].shape[1] for st in self.steps)
+        T = np.zeros((n, len(ids)))
+        want = {int(i): j for j, i in enumerate(ids)}
+        col = F
+        for cols_g, solve, X, later, free in reversed(self.steps):
+            f = free.shape[1]
+            col -= f
+            for i in range(col, col + f):
+                if i in want:
+                    T[cols_g, want[i]] = free[:, i - col]
+            if later.size and solve.shape[1]:
+                Tl = T[later]
+                if Tl.any():
+                    T[cols_g] += solve @ (-(X @ Tl))
+        return T
+
     def null_space(self, sparse: bool = False) -> Any:
         """A basis (columns) of the null space, by back substitution through the steps.
 
@@ -235,6 +261,10 @@ class SparseFactor:
         return T if sparse else T.toarray()
 
 
+_COMPRESS = 1.5
+"""Rows left over by a step are compressed to a triangle when they exceed this many times their columns."""
+
+
 def single_threaded_blas() -> Any:
     """A context in which BLAS and LAPACK use one thread (``threadpoolctl``, when installed).
 
@@ -295,6 +325,7 @@ def _sparse_factor(M: Any, groups: np.ndarray | None, rtol: float, pivot_columns
                    order: np.ndarray | None) -> SparseFactor:
     import scipy.linalg
     import scipy.sparse as sps
+    from scipy.linalg.lapack import dgeqrf, dormqr
 
     M = sps.csr_matrix(M, dtype=float)
     m, n = M.shape
@@ -340,7 +371,8 @@ def _sparse_factor(M: Any, groups: np.ndarray | None, rtol: float, pivot_columns
             parts.append((used, block))
         w = len(cols_g)
         if not parts:
-            steps.append((cols_g, np.zeros((w, 0)), np.zeros((0, 0)), np.zeros(0, int), np.eye(w)))
+            steps.append((cols_g, np.zeros((w, 0)), np.zeros((0, 0)), np.zeros(0, int), np.eye(w),
+                          np.zeros(0, int), None, 0))
             continue
         allcols = np.unique(np.concatenate([c for c, _ in parts] + [cols_g]))
         allcols = allcols[np.argsort(rank_of_col[allcols], kind="stable")]      # group's columns first
@@ -354,49 +386,69 @@ def _sparse_factor(M: Any, groups: np.ndarray | None, rtol: float, pivot_columns
             for cc, d in parts:
                 F[r0:r0 + d.shape[0], np.searchsorted(key, rank_of_col[cc])] = d
                 r0 += d.shape[0]
-        if nrows > len(allcols):
-            F = np.linalg.qr(F, mode="r")
-        elif nrows > w:
-            F = scipy.linalg.qr(F, mode="r", overwrite_a=True, check_finite=False)[0][:min(nrows, len(allcols))]
-        k = min(F.shape[0], w)
-        Bg = F[:k, :w]
-        rest = F[:k, w:]
+        if nrows > w:            # Householder QR of the group's columns only, applied to the rest
+            qr, tau, _, _ = dgeqrf(np.asfortranarray(F[:, :w]))
+            k = w
+            C = np.asfortranarray(F[:, w:])
+            if C.shape[1]:
+                C, _, _ = dormqr("L", "T", qr, tau, C, max(1, 64 * C.shape[1]))
+            Bg = np.triu(qr[:k])
+            rest, tail = C[:k], C[k:]
+        else:
+            k = nrows
+            Bg, rest, tail = F[:, :w], F[:, w:], F[:0, w:]
         if pivot_columns:
             Qp, Rp, perm = scipy.linalg.qr(Bg, pivoting=True, check_finite=False)
             dg = np.abs(np.diag(Rp))
             r = int(np.sum(dg > tol)) if dg.size else 0
-            pivots.extend(int(cols_g[j]) for j in perm[:r])
             top = Qp.T @ rest
-            R11inv = np.linalg.inv(np.triu(Rp[:r, :r])) if r else np.zeros((0, 0))
-            solve = np.zeros((w, r))
-            solve[perm[:r]] = R11inv                                  # x_g = solve @ (-X x_later) + free z
-            free_basis = np.zeros((w, w - r))
-            free_basis[perm[r:], np.arange(w - r)] = 1.0
-            if r:
-                free_basis[perm[:r]] = -R11inv @ Rp[:r, r:w]
+            kept = ("qr", Rp, perm, top[:r].copy(), dg[:r])
         else:
             U, s, vt = np.linalg.svd(Bg, full_matrices=True)
             r = int(np.sum(s > tol))
             top = U.T @ rest
-            solve = vt[:r].T / s[:r]
-            free_basis = vt[r:].T
+            kept = ("svd", s, vt, top[:r].copy(), s[:r])
         rank += r
         later = allcols[w:]
-        steps.append((cols_g, solve, top[:r].copy(), later, free_basis.copy()))
-        gen = np.vstack([top[r:], F[k:, w:]])
+        steps.append(_step(cols_g, later, kept, r))
+        gen = np.vstack([top[r:], tail])
         if gen.size:
             keep = np.linalg.norm(gen, axis=1) > tol
             gen = gen[keep]
         if gen.shape[0] == 0 or gen.shape[1] == 0:
             continue
-        if gen.shape[0] > gen.shape[1]:
+        if gen.shape[0] > _COMPRESS * gen.shape[1]:     # bound the rows: keep only a triangle
             gen = np.linalg.qr(gen, mode="r")
         nonzero = np.any(gen != 0.0, axis=0)
         if not nonzero.any():
             continue
         gcols, gen = later[nonzero], gen[:, nonzero]
         pending.setdefault(int(colpos[gcols[0]]), []).append((gcols, gen))
-    return SparseFactor(rank=rank, shape=(m, n), tol=tol, steps=steps, pivots=pivots)
+    if pivot_columns:
+        pivots = [int(st[0][j]) for st in steps for j in st[5]]
+    return SparseFactor(rank=rank, shape=(m, n), tol=tol, steps=[st[:5] for st in steps], pivots=pivots)
+
+
+def _step(cols_g: np.ndarray, later: np.ndarray, kept: tuple, r: int) -> tuple:
+    """One elimination step with ``r`` pivots: (columns, solve, pivot rows on later columns, later
+    columns, free basis, pivot positions, kept data)."""
+    w = len(cols_g)
+    kind, a, b, top, _ = kept
+    if kind == "svd":
+        s, vt = a, b
+        solve, free = vt[:r].T / s[:r], vt[r:].T.copy()
+        piv = np.zeros(0, int)
+    else:
+        Rp, perm = a, b
+        R11inv = np.linalg.inv(np.triu(Rp[:r, :r])) if r else np.zeros((0, 0))
+        solve = np.zeros((w, r))
+        solve[perm[:r]] = R11inv                                  # x_g = solve @ (-X x_later) + free z
+        free = np.zeros((w, w - r))
+        free[perm[r:], np.arange(w - r)] = 1.0
+        if r:
+            free[perm[:r]] = -R11inv @ Rp[:r, r:w]
+        piv = perm[:r]
+    return (cols_g, solve, top[:r], later, free, piv, kept, r)
 
 
 def sparse_numerical_rank(M: Any, rtol: float = DEFAULT_RTOL, groups: np.ndarray | None = None) -> int:
