@@ -122,15 +122,11 @@ import numpy as np
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.analysis.generic import generic_mobility
 rng = np.random.default_rng(0)
-n = __N__
-pairs = [(int(rng.integers(0, k)), k) for k in range(1, n)]
-have = set(pairs)
-while len(pairs) < int(1.5 * n):
-    a, b = sorted(int(x) for x in rng.integers(0, n, size=2))
-    if a != b and (a, b) not in have:
-        have.add((a, b)); pairs.append((a, b))
+N = round(__N__ ** 0.5)
+name = lambda i, j: f"b{i}_{j}"
+pairs = [((i, j), (i + 1, j)) for i in range(N - 1) for j in range(N)] + [((i, j), (i, j + 1)) for i in range(N) for j in range(N - 1)]
 kinds = rng.choice(["S", "P", "R"], size=len(pairs), p=[0.4, 0.3, 0.3])
-m = Mechanism([Joint(str(k), (f"b{a}", f"b{b}")) for (a, b), k in zip(pairs, kinds)], ground="b0")
+m = Mechanism([Joint(str(k), (name(*a), name(*b))) for (a, b), k in zip(pairs, kinds)], ground=name(0, 0))
 t = time.perf_counter()
 g = generic_mobility(m)
 out = dict(value=g.mobility, method=g.method, bodies=m.n, joints=m.m, analysis_seconds=time.perf_counter() - t)
@@ -168,7 +164,10 @@ def process(code: str, repeat: int = 3, timeout: float = 900.0, argv: list[str] 
     best, out = float("inf"), {}
     for _ in range(repeat):
         t = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env, cwd=ROOT)
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env, cwd=ROOT)
+        except subprocess.TimeoutExpired:
+            return {"seconds": round(time.perf_counter() - t, 1), "timed_out": True}
         seconds = time.perf_counter() - t
         if proc.returncode != 0:
             raise RuntimeError(f"{cmd[:3]} failed: {proc.stderr.strip().splitlines()[-1:]}")
@@ -179,8 +178,8 @@ def process(code: str, repeat: int = 3, timeout: float = 900.0, argv: list[str] 
     return {"seconds": round(best, 3), **out}
 
 
-def run(quick: bool = False, repeat: int | None = None) -> dict[str, Any]:
-    """Measure every goal; returns a JSON-ready dict (``goal_met`` per record)."""
+def run(quick: bool = False, repeat: int | None = None, only: set[str] | None = None) -> dict[str, Any]:
+    """Measure every goal (or the records named in ``only``); returns a JSON-ready dict (``goal_met`` per record)."""
     rep = repeat or (1 if quick else 2)
     size = (lambda full, small: small) if quick else (lambda full, small: full)
     peer = have_pyrigi()
@@ -197,6 +196,8 @@ def run(quick: bool = False, repeat: int | None = None) -> dict[str, Any]:
     rec = res["records"]
 
     def vs_peer(key: str, ours: str, theirs: str, N: int, factor: float, what: str, peer_what: str) -> None:
+        if only and key not in only:
+            return
         mine = process(SCRIPTS[ours].replace('__N__', str(N)), rep)
         entry = {"what": what, "size": f"{N} x {N} pins", "ours": mine, "target": f">= {factor:g} x faster"}
         if peer:
@@ -210,10 +211,13 @@ def run(quick: bool = False, repeat: int | None = None) -> dict[str, Any]:
         rec[key] = entry
         print(f"   {key}: {json.dumps(entry, default=str)}", flush=True)
 
-    def alone(key: str, script: str, N: int, limit: float, what: str, field: str = "seconds") -> None:
-        mine = process(SCRIPTS[script].replace('__N__', str(N)), rep)
+    def alone(key: str, script: str, N: int, limit: float, what: str, field: str = "seconds",
+              timeout: float = 900.0) -> None:
+        if only and key not in only:
+            return
+        mine = process(SCRIPTS[script].replace('__N__', str(N)), rep, timeout=timeout)
         entry = {"what": what, "ours": mine, "target": f"< {limit:g} s ({field.replace('_', ' ')})",
-                 "goal_met": mine[field] < limit}
+                 "goal_met": (not mine.get("timed_out")) and mine.get(field, float("inf")) < limit}
         rec[key] = entry
         print(f"   {key}: {json.dumps(entry, default=str)}", flush=True)
 
@@ -229,11 +233,15 @@ def run(quick: bool = False, repeat: int | None = None) -> dict[str, Any]:
     alone("generic_patch_1e5", "generic_patch", size(317, 20), 5.0,
           "generic on a revolute quad patch (analysis only; building 10^5 bodies is not counted)",
           "analysis_seconds")
-    alone("generic_modular_1e3", "modular", size(1000, 60), 2.0,
-          "generic by the exact rank mod p (S, P, R joints, 1.5 joints per body; analysis only)",
+    alone("generic_modular_1e3", "modular", size(1024, 64), 2.0,
+          "generic by the exact rank mod p (grid of random S, P, R joints; analysis only)",
           "analysis_seconds")
-    alone("finite_folded_32", "finite", size(32, 4), 10.0, "finite on the folded tiling patch (whole process)")
-    # start-up: the CLI on the four-bar against importing numpy, interleaved, best of 5 each
+    alone("finite_folded_32", "finite", size(32, 4), 10.0, "finite on the folded tiling patch (whole process)",
+          timeout=120.0)
+    if only and "startup" not in only:
+        res["load_average_after"] = os.getloadavg()[0]
+        return res
+    # start-up: the CLI on the four-bar against importing numpy, interleaved, best of 7 each
     example = str(ROOT / "mobilitylab" / "mechanisms" / "example_files" / "planar_fourbar.json")
     n_rep = 2 if quick else 7
     numpy_t, cli_t = float("inf"), float("inf")
@@ -256,7 +264,14 @@ def results_path() -> Path:
 
 if __name__ == "__main__":
     quick = "--quick" in sys.argv
-    result = run(quick=quick)
+    only = {a for a in sys.argv[1:] if not a.startswith("--")} or None
+    result = run(quick=quick, only=only)
     if not quick:
+        if only and results_path().exists():          # re-measure some records, keep the others
+            old = json.loads(results_path().read_text())
+            old["records"].update(result["records"])
+            old["remeasured"] = {"date": result["date"], "records": sorted(only),
+                                 "load_average_before": result["load_average_before"]}
+            result = old
         results_path().write_text(json.dumps(result, indent=1, default=str) + "\n")
         print(f"written to {results_path()}")

@@ -697,6 +697,12 @@ def joint_equations(mechanism: Mechanism, scale: np.ndarray) -> Any:
 
 
 def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool | None) -> InstantaneousResult:
+    """The sparse path: one factorisation of the transposed joint equations decides everything.
+
+    Its nullity is the number of self-stresses ``s``, and since ``rank E = D (n - 1) +
+    rank A`` the loop matrix has rank ``rows - s`` (so the two always agree).
+    The motions (on first use) come from the body-twist constraints.
+    """
     from mobilitylab.core.linalg import sparse_factor
 
     if not mechanism.has_geometry:
@@ -705,34 +711,28 @@ def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool |
                              f"{missing[0]} has none")
     D = mechanism.D
     pairs = mechanism.pairs
-    cs = constraint_system(mechanism)
-    scale = cs.scale
+    scale = scale_vector(mechanism)
     columns: list[tuple[int, int]] = [(k, t) for k, p in enumerate(pairs) for t in range(p.twists.shape[0])]
     cols = len(columns)
     rows = D * mechanism.loops
-    nb = len(cs.order)
-    body_groups = np.repeat(np.arange(nb), D)
-    fac = sparse_factor(cs.K, body_groups, rtol) if cs.K.shape[1] else None
-    krank = fac.rank if fac is not None else 0
-    mobility = D * nb - krank
-    rank = cols - mobility
     grub = grubler_of(mechanism)
+    ET = joint_equations(mechanism, scale)
+    # one group per joint as given (a pin shared by p bodies is p - 1 pairs, eliminated together)
+    efac = sparse_factor(ET, np.repeat([p.index for p in pairs], D), rtol, pivot_columns=True)
+    rank = rows - efac.nullity                 # rank A = rank E - D (n - 1), rank E = D m - nullity
+    mobility = cols - rank
+    defect = mobility - grub
+    comp = COMPONENTS[mechanism.motion]
+    free = np.setdiff1d(np.arange(ET.shape[1]), efac.pivots)
+    dependent = [f"{pairs[c // D].key}: {comp[c % D]}" for c in free]
+    stresses = SelfStresses(efac, mechanism, scale) if self_stress is not False else None
     idle, idle_bodies = _idle(mechanism, scale, columns, rtol)
-    if self_stress is None:
-        self_stress = True
-    stresses: SelfStresses | None = None
-    dependent: list[str] | None = None
-    if self_stress:
-        ET = joint_equations(mechanism, scale)
-        # one group per joint as given (a pin shared by p bodies is p - 1 pairs, eliminated together)
-        efac = sparse_factor(ET, np.repeat([p.index for p in pairs], D), rtol, pivot_columns=True)
-        stresses = SelfStresses(efac, mechanism, scale)
-        comp = COMPONENTS[mechanism.motion]
-        free = np.setdiff1d(np.arange(ET.shape[1]), efac.pivots)
-        dependent = [f"{pairs[c // D].key}: {comp[c % D]}" for c in free]
 
     def motions() -> np.ndarray:
-        Tb = fac.null_space() if fac is not None else np.zeros((0, 0))
+        cs = constraint_system(mechanism)
+        if not cs.K.shape[1]:
+            return np.eye(cols)[:, :0] if mobility == 0 else np.eye(cols)
+        Tb = sparse_factor(cs.K, np.repeat(np.arange(len(cs.order)), D), rtol).null_space()
         pos = {b: k for k, b in enumerate(cs.order)}
         Q = np.zeros((cols, Tb.shape[1]))
         c = 0
@@ -744,7 +744,7 @@ def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool |
             c += S.shape[1]
         return np.linalg.qr(Q)[0] if Q.shape[1] else Q
 
-    return InstantaneousResult(mobility=mobility, defect=mobility - grub, grubler=grub, rank=rank,
+    return InstantaneousResult(mobility=mobility, defect=defect, grubler=grub, rank=rank,
                                rows=rows, sum_f=cols, dependent_rows=dependent, self_stresses=stresses,
                                idle=idle, idle_bodies=idle_bodies, rtol=rtol, system=None,
                                method="sparse", _sparse_motions=motions)
