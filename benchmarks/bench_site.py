@@ -72,5 +72,6 @@ if __name__ == "__main__":
     res = run(quick="--quick" in sys.argv)
     print(json.dumps(res, indent=1))
     if "--quick" not in sys.argv:
-        (ROOT / "mobilitylab" / "notebook" / "benchmark_results").mkdir(exist_ok=True)
-        (ROOT / "mobilitylab" / "notebook" / "benchmark_results" / "site.json").write_text(json.dumps(res, indent=1) + "\n")
+        results = ROOT / "mobilitylab" / "notebook" / "benchmark_results"
+        results.mkdir(exist_ok=True)
+        (results / "site.json").write_text(json.dumps(res, indent=1) + "\n")

@@ -124,7 +124,8 @@ from mobilitylab.analysis.generic import generic_mobility
 rng = np.random.default_rng(0)
 N = round(__N__ ** 0.5)
 name = lambda i, j: f"b{i}_{j}"
-pairs = [((i, j), (i + 1, j)) for i in range(N - 1) for j in range(N)] + [((i, j), (i, j + 1)) for i in range(N) for j in range(N - 1)]
+pairs = ([((i, j), (i + 1, j)) for i in range(N - 1) for j in range(N)]
+         + [((i, j), (i, j + 1)) for i in range(N) for j in range(N - 1)])
 kinds = rng.choice(["S", "P", "R"], size=len(pairs), p=[0.4, 0.3, 0.3])
 m = Mechanism([Joint(str(k), (name(*a), name(*b))) for (a, b), k in zip(pairs, kinds)], ground=name(0, 0))
 t = time.perf_counter()
