@@ -605,9 +605,7 @@ def test_twists_joints_have_no_finite_mobility_and_say_why():
 @pytest.mark.parametrize("name", sorted(n for n, e in entries().items() if "finite" in e.expected))
 def test_verdict_never_contradicts_the_numbers(name):
     out = analyze(entries()[name].builder())
-    if out["finite"] is None:
-        assert out["verdict"].startswith("unavailable")
-        return
+    assert out["finite"] is not None, out["verdict"]          # the entry states a finite mobility
     assert out["verdict"] in VERDICTS
     F1, f1 = out["instantaneous"] - out["idle"], out["finite_without_idle"]
     assert f1 == out["finite"] - out["idle"]

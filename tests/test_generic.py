@@ -40,7 +40,7 @@ def brute_force_rank(n: int, edges: list[tuple[int, int]], k: int) -> int:
     return len(chosen)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(st.integers(2, 6), st.integers(1, 3), st.data())
 def test_pebble_game_matches_brute_force(n, k, data):
     edges = data.draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1))

@@ -81,7 +81,7 @@ def test_rod_between_two_balls_spins_idly():
     assert r.idle == 1 and r.idle_bodies == {"rod": 1}
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25)
 @given(st.integers(0, 10_000), st.sampled_from(["spatial", "planar"]))
 def test_mobility_does_not_depend_on_which_body_is_fixed(seed, motion):
     # the book (Sect. 4.1): F is independent of the choice of the fixed body
@@ -137,12 +137,11 @@ def _same(m):
 @pytest.mark.parametrize("name", [n for n, e in entries().items()])
 def test_sparse_path_gives_the_dense_results_on_the_catalogue(name):
     m = entries()[name].builder()
-    if not m.has_geometry:
-        pytest.skip("no geometry")
+    assert m.has_geometry, f"catalogue entry {name!r} lost its geometry"
     _same(m)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(st.integers(0, 10_000), st.sampled_from(["spatial", "planar"]))
 def test_sparse_path_gives_the_dense_results_on_random_mechanisms(seed, motion):
     rng = np.random.default_rng(seed)
@@ -195,7 +194,7 @@ def test_sparse_stresses_of_a_random_overbraced_framework():
     _check_stresses(m, s.self_stresses)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(st.integers(0, 10_000), st.booleans())
 def test_sparse_factor_rank_and_null_space_match_the_svd(seed, pivot):
     rng = np.random.default_rng(seed)

@@ -51,7 +51,7 @@ def expm(M, terms=60):
     return out
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(vec3, st.floats(-6, 6))
 def test_rotation_is_orthogonal_and_fixes_its_axis(axis, angle):
     assume(np.linalg.norm(axis) >= 1e-3)
@@ -71,7 +71,7 @@ def test_rotation_rejects_zero_axis():
         rotation([0, 0, 0], 1.0)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(vec3)
 def test_rotation_vector_inverts_rotation(w):
     a = np.linalg.norm(w)
@@ -89,7 +89,7 @@ def test_rotation_vector_near_half_turn():
         assert np.allclose(rotation(v, np.linalg.norm(v)), R, atol=1e-9)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(vec6, st.floats(-2, 2))
 def test_exp_twist_matches_matrix_exponential(S, theta):
     assert np.allclose(exp_twist(S, theta), expm(hat6(S) * theta), atol=1e-8)
@@ -111,7 +111,7 @@ def test_revolute_twist_fixes_its_axis_points():
         assert np.allclose(transform_point(T, point), point)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(vec6)
 def test_log_inverts_exp(S):
     if np.linalg.norm(S[:3]) > np.pi - 1e-3:
@@ -120,7 +120,7 @@ def test_log_inverts_exp(S):
     assert np.allclose(log_pose(exp_twist(S)), S, atol=1e-8)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(vec6, vec6)
 def test_adjoint_conjugates_exponentials(A, S):
     T = exp_twist(A)
@@ -128,7 +128,7 @@ def test_adjoint_conjugates_exponentials(A, S):
     assert np.allclose(adjoint(inverse_pose(T)), np.linalg.inv(adjoint(T)), atol=1e-8)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)
 @given(vec6, vec6)
 def test_bracket_is_the_matrix_commutator(A, B):
     C = hat6(A) @ hat6(B) - hat6(B) @ hat6(A)
@@ -148,7 +148,7 @@ def embed_planar(S):
     return np.array([0, 0, w, vx, vy, 0.0])
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(finite, finite, finite, st.floats(-2, 2))
 def test_planar_is_the_spatial_motion_in_the_plane(w, vx, vy, theta):
     S = np.array([w, vx, vy])

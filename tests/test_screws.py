@@ -74,7 +74,7 @@ def test_reciprocal_product_is_power():
     assert np.isclose(reciprocal_product(t, wrench), f @ velocity)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(vec3, vec3, vec3, vec3, vec3, st.floats(-3, 3), st.floats(0, 6.28), vec3)
 def test_reciprocal_product_invariant_under_rigid_motion(r1, u1, r2, u2, rotvec, pitch, angle, shift):
     assume(np.linalg.norm(u1) >= 1e-3 and np.linalg.norm(u2) >= 1e-3)
@@ -94,7 +94,7 @@ def test_reciprocal_product_invariant_under_rigid_motion(r1, u1, r2, u2, rotvec,
     assert np.allclose(T @ s2, moved, atol=1e-8 * (1 + np.linalg.norm(moved)))
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(vec3, vec3, st.floats(-5, 5), st.floats(0.1, 4))
 def test_screw_axis_round_trip(point, direction, pitch, speed):
     assume(np.linalg.norm(direction) >= 1e-3)
