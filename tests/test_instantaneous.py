@@ -254,3 +254,22 @@ def test_idle_search_of_a_long_chain_is_linear():
                   motion="planar")
     r = instantaneous_mobility(m)
     assert (r.mobility, r.idle) == (20_000, 0)
+
+
+def test_sparse_motions_that_contradict_the_rank_are_refused(monkeypatch):
+    """If the body-twist elimination loses a direction, `motions` raises instead of returning a short basis."""
+    import mobilitylab.core.linalg as linalg
+    from mobilitylab.core.errors import MechanismError
+
+    r = instantaneous_mobility(build("planar four-bar"), method="sparse")
+    assert r.motions.shape[1] == r.mobility == 1
+    real = linalg.SparseFactor.null_space
+
+    def short(self, *args, **kwargs):
+        basis = real(self, *args, **kwargs)
+        return basis[:, :-1]
+
+    monkeypatch.setattr(linalg.SparseFactor, "null_space", short)
+    r = instantaneous_mobility(build("planar four-bar"), method="sparse")
+    with pytest.raises(MechanismError, match="found 0 first-order motions where the rank gives 1"):
+        r.motions

@@ -742,7 +742,14 @@ def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool |
             ta = Tb[D * pos[p.a]:D * (pos[p.a] + 1)] if p.a in pos else 0.0
             Q[c:c + S.shape[1]] = np.linalg.lstsq(S, tb - ta, rcond=None)[0]
             c += S.shape[1]
-        return np.linalg.qr(Q)[0] if Q.shape[1] else Q
+        basis = np.linalg.qr(Q)[0] if Q.shape[1] else Q
+        if basis.shape[1] != mobility:
+            # the body-twist elimination fixes one group at a time and can miss a near-zero
+            # direction spread over many groups: never return a basis that contradicts the rank
+            raise MechanismError(f"the sparse elimination found {basis.shape[1]} first-order motions "
+                                 f"where the rank gives {mobility}; compute the motions with "
+                                 f"method='dense'")
+        return basis
 
     return InstantaneousResult(mobility=mobility, defect=defect, grubler=grub, rank=rank,
                                rows=rows, sum_f=cols, dependent_rows=dependent, self_stresses=stresses,
