@@ -10,6 +10,7 @@ only_build_toc_files: true
 exclude_patterns:
   - _build
   - _vendor
+  - _ext
   - .ci
   - .git
   - tests
@@ -58,6 +59,10 @@ launch_buttons:
   thebe: false
 
 sphinx:
+  # _ext/quiet_kernels.py: kernels started with transport encryption, so none of them
+  # writes "Kernel is running over TCP without encryption" into the build output.
+  local_extensions:
+    quiet_kernels: _ext
   extra_extensions:
     - sphinx_proof
     - sphinx_exercise

@@ -27,7 +27,7 @@ def main() -> int:
     if tmp.exists():
         shutil.rmtree(tmp / "book", ignore_errors=True)
     (tmp / "book").mkdir(parents=True, exist_ok=True)
-    for name in ["_config.yml", "_vendor"]:
+    for name in ["_config.yml", "_vendor", "_ext"]:
         src = ROOT / name
         if src.is_dir():
             shutil.copytree(src, tmp / name, dirs_exist_ok=True)
@@ -37,7 +37,7 @@ def main() -> int:
     for rel in extras:
         if (ROOT / rel).exists():
             shutil.copy(ROOT / rel, tmp / rel)
-    for data_dir in ["book/data", "examples"]:
+    for data_dir in ["book/data"]:
         if (ROOT / data_dir).exists():
             shutil.copytree(ROOT / data_dir, tmp / data_dir, dirs_exist_ok=True)
     chapters = []
