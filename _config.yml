@@ -72,7 +72,8 @@ sphinx:
   config:
     # Widget JavaScript vendored in _vendor/widgets (see _vendor/widgets/README.md),
     # served as _static/widgets/: sliders work on the website with no network.
-    html_static_path: [_vendor]
+    # mobilitylab/notebook/static: package data (three/, the 3-D viewer's three.js), served as _static/three/
+    html_static_path: [_vendor, mobilitylab/notebook/static]
     nb_ipywidgets_js:
       widgets/require.js: {}
       widgets/setup.js: {}   # asset path of embed-amd.js + MathJax 3 shim, see the file

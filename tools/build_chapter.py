@@ -27,7 +27,7 @@ def main() -> int:
     if tmp.exists():
         shutil.rmtree(tmp / "book", ignore_errors=True)
     (tmp / "book").mkdir(parents=True, exist_ok=True)
-    for name in ["_config.yml", "_vendor", "_ext"]:
+    for name in ["_config.yml", "_vendor", "_ext", "mobilitylab/notebook/static"]:
         src = ROOT / name
         if src.is_dir():
             shutil.copytree(src, tmp / name, dirs_exist_ok=True)

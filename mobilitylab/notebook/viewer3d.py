@@ -13,10 +13,11 @@ whose markers follow the sliders.  Nothing needs a kernel or a network.
 
 Where three.js comes from
 -------------------------
-The vendored bundle ``_vendor/three/three-mlab.min.js`` (see its README) is
-served by the website as ``_static/three/three-mlab.min.js``; the viewer finds
-it next to the page's own Sphinx script ``documentation_options.js``, so one
-copy serves every page, from ``http://`` or ``file://``.  In Jupyter there is
+The vendored bundle ``mobilitylab/notebook/static/three/three-mlab.min.js`` (see
+its README) is package data, so a chapter runs anywhere the package is
+installed; the website serves it as ``_static/three/three-mlab.min.js``
+(``html_static_path`` in ``_config.yml``), and the viewer finds it next to the
+page's own Sphinx script ``documentation_options.js``, so one copy serves every page, from ``http://`` or ``file://``.  In Jupyter there is
 no ``_static``: :func:`load_library` puts the same file inline into the
 notebook once (the chapters run it in a cell tagged ``remove-cell``, which the
 website drops).
@@ -46,7 +47,7 @@ __all__ = ["VIEWER_JS", "LIBRARY", "view_html", "show", "load_library", "library
 VIEWER_JS = Path(__file__).with_name("viewer3d.js")
 """The viewer's JavaScript (inlined into every view)."""
 
-LIBRARY = Path(__file__).resolve().parents[2] / "_vendor" / "three" / "three-mlab.min.js"
+LIBRARY = Path(__file__).with_name("static") / "three" / "three-mlab.min.js"
 """The vendored three.js bundle (served by the website as ``_static/three/three-mlab.min.js``)."""
 
 STAGE_HEIGHT = 460
@@ -144,7 +145,7 @@ def library_html() -> str:
     Raises
     ------
     MechanismError
-        If the bundle is missing (it lives in the repository's ``_vendor/three/``).
+        If the bundle is missing (it is package data in ``mobilitylab/notebook/static/three/``).
 
     Examples
     --------
@@ -153,7 +154,7 @@ def library_html() -> str:
     True
     """
     if not LIBRARY.exists():
-        raise MechanismError(f"the three.js bundle is missing: {LIBRARY} (see _vendor/three/README.md)")
+        raise MechanismError(f"the three.js bundle is missing: {LIBRARY} (see mobilitylab/notebook/static/three/README.md)")
     code = LIBRARY.read_text(encoding="utf-8")
     if "</script" in code.lower():
         raise MechanismError(f"{LIBRARY} contains '</script' and cannot be inlined")
