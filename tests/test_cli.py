@@ -110,6 +110,8 @@ def test_headline_states_F_and_which_mobility(name, tmp_path, capsys):
         assert f"{j['idle']} idle freedom" in first
         for group in j["idle_bodies"]:
             assert group in first
+        if j["finite_without_idle"] is not None:
+            assert f", {j['finite_without_idle']} without " in first
     else:
         assert "idle" not in first
     if j["verdict"] and j["verdict"].startswith("shaky"):

@@ -150,9 +150,13 @@ def _idle_words(result: dict[str, Any]) -> str:
     idle = result.get("idle")
     if not idle:
         return ""
-    groups = result.get("idle_bodies") or {}
-    named = f": {_and([f'{g}' for g in groups])} {'turns' if len(groups) == 1 else 'turn'} alone" if groups else ""
-    return f"{_plural(idle, 'idle freedom')}{named}"
+    groups = list(result.get("idle_bodies") or {})
+    named = f" ({_and(groups)} {'turns' if len(groups) == 1 else 'each turn'} alone)" if groups else ""
+    rest = result.get("finite_without_idle")
+    if rest is None and result.get("finite") is None and result.get("instantaneous") is not None:
+        rest = result["instantaneous"] - idle
+    without = f", {rest} without {'it' if idle == 1 else 'them'}" if rest is not None else ""
+    return f"{_plural(idle, 'idle freedom')}{named}{without}"
 
 
 def headline(result: dict[str, Any]) -> str:
