@@ -46,7 +46,6 @@ def test_student_notebook_has_no_solution(chapter):
         nbformat.validate(nbformat.from_dict(version))
         assert len({c["id"] for c in version["cells"]}) == len(version["cells"])
     # every line of every solution cell is gone from the student's notebook (and kept in the teacher's)
-    student_text = "\n".join(cell_text(c) for c in student["cells"])
     teacher_text = "\n".join(cell_text(c) for c in teacher["cells"])
     solution_lines = _solution_lines(nb)
     assert solution_lines, "the chapter's solutions were not found"

@@ -481,19 +481,21 @@ def _predict(answer: Any, ns: Mapping[str, Any]) -> None:
     _close(answer, last["seconds"] * (2500 / last["bodies"]) ** a["exponent"], 0.1, "the estimate")
 
 
-@_exercise("performance-ex-band", "answer = [w5, w10, w20]: the largest number of bodies a step of sparse_rank "
-           "reaches for K = 5, 10, 20", "answer = widths")
+@_exercise("performance-ex-band", "answer = [w5, w10, w20]: the largest front (bodies one step of sparse_factor "
+           "reaches) for K = 5, 10, 20", "answer = widths")
 def _band(answer: Any, ns: Mapping[str, Any]) -> None:
-    from mobilitylab.analysis.instantaneous import sparse_rank
+    from mobilitylab.analysis.instantaneous import constraint_system
+    from mobilitylab.core.linalg import sparse_factor
     from mobilitylab.mechanisms import tilings as T
 
     names = "w5, w10, w20"
     given = _integers(_tuple(answer, 3, names), names)
-    # K = 5 and 10 are computed here (K = 20 takes long): they must agree, and the growth must be linear
+    # K = 5 and 10 are computed here (K = 20 takes long): they must agree, and the growth must be about linear
     for K, w in zip((5, 10), given):
-        sr = sparse_rank(T.patch_mechanism(T.folded_patch(T.DEFAULT_QUAD, K, K, 0.6).vertices))
-        if w != max(step[4] for step in sr.steps):
+        cs = constraint_system(T.patch_mechanism(T.folded_patch(T.DEFAULT_QUAD, K, K, 0.6).vertices))
+        fac = sparse_factor(cs.K, np.repeat(np.arange(len(cs.order)), 6))
+        if w != max(1 + len(step[3]) // 6 for step in fac.steps):
             raise Wrong(f"look again at K = {K}")
     ratios = np.array(given) / np.array([5, 10, 20])
-    if not ratios.max() / ratios.min() < 1.6:
+    if not (ratios.max() / ratios.min() < 1.6 and given[2] < 20 * 20 / 4):
         raise Wrong("look again at K = 20")

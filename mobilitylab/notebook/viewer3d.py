@@ -17,10 +17,10 @@ The vendored bundle ``mobilitylab/notebook/static/three/three-mlab.min.js`` (see
 its README) is package data, so a chapter runs anywhere the package is
 installed; the website serves it as ``_static/three/three-mlab.min.js``
 (``html_static_path`` in ``_config.yml``), and the viewer finds it next to the
-page's own Sphinx script ``documentation_options.js``, so one copy serves every page, from ``http://`` or ``file://``.  In Jupyter there is
-no ``_static``: :func:`load_library` puts the same file inline into the
-notebook once (the chapters run it in a cell tagged ``remove-cell``, which the
-website drops).
+page's own Sphinx script ``documentation_options.js``, so one copy serves every
+page, from ``http://`` or ``file://``.  In Jupyter there is no ``_static``:
+:func:`load_library` puts the same file inline into the notebook once (the
+chapters run it in a cell tagged ``remove-cell``, which the website drops).
 
 Examples
 --------
@@ -154,7 +154,7 @@ def library_html() -> str:
     True
     """
     if not LIBRARY.exists():
-        raise MechanismError(f"the three.js bundle is missing: {LIBRARY} (see mobilitylab/notebook/static/three/README.md)")
+        raise MechanismError(f"the three.js bundle is missing: {LIBRARY} (see the README.md beside it)")
     code = LIBRARY.read_text(encoding="utf-8")
     if "</script" in code.lower():
         raise MechanismError(f"{LIBRARY} contains '</script' and cannot be inlined")
