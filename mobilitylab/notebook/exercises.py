@@ -86,7 +86,7 @@ def check(label: str, namespace: Mapping[str, Any]) -> Checked:
     Parameters
     ----------
     label
-        The exercise's label, e.g. ``"grubler-ex-stephenson"`` (a key of :data:`EXERCISES`).
+        The exercise's label, e.g. ``"grubler-ex-stephenson"`` (a key of ``EXERCISES``).
     namespace
         The notebook's names; ``answer`` is read from it (``...`` or missing: not answered).
 
