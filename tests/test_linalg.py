@@ -96,7 +96,7 @@ def test_rank_and_null_space_on_both_sides_of_the_cut_off(scale):
     assert rank_and_null_space([1.0, 2.0])[1].shape == (1, 2)       # a vector is one row
 
 
-@pytest.mark.parametrize("scale", [1e-30, 1.0, 1e30])     # (at 1e100 the power iteration overflows: rank 0)
+@pytest.mark.parametrize("scale", [1e-30, 1.0, 1e30, 1e100])   # 1e100: the norm estimate must not overflow
 def test_sparse_rank_on_both_sides_of_the_cut_off(scale):
     import scipy.sparse as sps
 

@@ -88,12 +88,16 @@ def sparse_norm_estimate(M: Any) -> float:
     >>> import scipy.sparse as sps
     >>> round(sparse_norm_estimate(sps.diags([3.0, 1.0, 2.0])), 6)
     3.0
+    >>> float(f"{sparse_norm_estimate(sps.diags([3e200, 1e200])):.3g}")   # no overflow
+    3e+200
     """
     import scipy.sparse as sps
 
-    M = sps.csr_matrix(M)
-    if M.nnz == 0:
+    M = sps.csr_matrix(M, dtype=float)
+    big = float(abs(M).max()) if M.nnz else 0.0
+    if big == 0.0:
         return 0.0
+    M = M / big                          # squares of entries near 1e200 would overflow
     col = float(np.sqrt(np.max(np.asarray(M.multiply(M).sum(axis=0)))))
     x = np.random.default_rng(0).standard_normal(M.shape[1])
     est = 0.0
@@ -104,7 +108,7 @@ def sparse_norm_estimate(M: Any) -> float:
             break
         est = float(np.sqrt(nrm / np.linalg.norm(x)))
         x = y / nrm
-    return max(est, col)
+    return big * max(est, col)
 
 
 def elimination_order(M: Any, groups: np.ndarray) -> np.ndarray:
