@@ -64,12 +64,13 @@ def null_space(M: np.ndarray, rtol: float = DEFAULT_RTOL) -> np.ndarray:
     return rank_and_null_space(M, rtol)[1]
 
 
-def unit(v: np.ndarray) -> np.ndarray:
-    """The vector ``v`` divided by its Euclidean norm (``v`` must not be zero).
+def unit(v: Any) -> np.ndarray:
+    """The vector ``v`` (any array-like) divided by its Euclidean norm (``v`` must not be zero).
 
     >>> unit(np.array([3.0, 4.0]))
     array([0.6, 0.8])
     """
+    v = np.asarray(v, dtype=float)
     return v / np.linalg.norm(v)
 
 

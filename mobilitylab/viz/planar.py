@@ -27,6 +27,7 @@ import numpy as np
 
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.joints import joint_type
+from mobilitylab.core.linalg import unit
 from mobilitylab.core.model import Mechanism, joint_label
 
 #: Colours of highlighted groups, in order (colour-blind friendly, Okabe–Ito).
@@ -112,10 +113,6 @@ def joint_positions(mechanism: Mechanism) -> list[np.ndarray]:
         out.append(np.asarray(p, float))
     return out
 
-
-def _unit2(v: Any) -> np.ndarray:
-    u = np.asarray(v, float)
-    return u / np.linalg.norm(u)
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
@@ -341,7 +338,7 @@ def _rectangle(sketch: _Sketch, p: np.ndarray, axis: Any, half: float, width: fl
     """A white rectangle centred at ``p``, ``2 half`` long along ``axis`` and ``2 width`` wide."""
     from matplotlib.patches import Polygon
 
-    u = _unit2(axis)
+    u = unit(axis)
     nrm = np.array([-u[1], u[0]])
     corners = [p - half * u - width * nrm, p + half * u - width * nrm,
                p + half * u + width * nrm, p - half * u + width * nrm]
@@ -359,7 +356,7 @@ def _draw_slider(sketch: _Sketch, joint: Any, p: np.ndarray) -> None:
     """Prismatic joint: a block on a guide line along the joint's ``axis``."""
     from matplotlib.lines import Line2D
 
-    u, g = _unit2(joint.axis), 0.14 * sketch.L
+    u, g = unit(joint.axis), 0.14 * sketch.L
     sketch.ax.add_line(Line2D([p[0] - g * u[0], p[0] + g * u[0]], [p[1] - g * u[1], p[1] + g * u[1]],
                               color="black", lw=1.5, zorder=2.8, gid="slider"))
     _rectangle(sketch, p, joint.axis, 0.05 * sketch.L, 0.03 * sketch.L, "slider")
