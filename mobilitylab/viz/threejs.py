@@ -671,49 +671,27 @@ def _yoke(direction: int, arm_axis: int, half: float, reach: float,
     return [tube(base - e, base + e, radius), tube(base + e, e, radius), tube(base - e, -e, radius)]
 
 
-def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), step_deg: float = 1.5,
-                  initial: tuple[float, float] = (40.0, 67.5), offset: float = 6.0, coupling: Any = None) -> PosedScene:
-    """The homokinetic coupling of Sect. 4.2.6 and, beside it, Hooke's joint, posed by ``beta`` and ``phi_1``.
+def _shaft_pieces(sign: float, L: float, r_shaft: float) -> list:
+    """A shaft of the coupling from its bearing at ``x = sign * L`` to the centre, with a flag showing its angle."""
+    flag_at = sign * 0.75 * L
+    return [tube([sign * L, 0, 0], [0, 0, 0], r_shaft),
+            slab([flag_at - 0.15, 0, 0], [0.3, 0, 0], [0, 0, 0.8], 0.04)]
 
-    ``phi_1`` makes a full turn in steps of ``step_deg``; the view opens at
-    ``initial = (beta, phi1)`` (degrees).  The see-through square is the
-    bisecting plane ``Sigma``.  Hooke's joint stands ``offset``
-    behind the coupling (along ``+y``, the side to which shaft 2 bends).  Body names: 0 the frame (bearings),
-    1 shaft 1, 2 shaft 2, 3 and 4 the links of the coupling; Hooke's joint
-    has shafts 1, 2 and the cross.  The plot shows both transmission ratios
-    ``dphi_2/dphi_1`` at the chosen ``beta``.
+
+def _coupling_bodies(cp: Any, r_shaft: float = 0.12, r_arm: float = 0.08, r_axis: float = 0.04) -> list[Body3D]:
+    """The frame, shafts 1 and 2, links 3 and 4 and the plane Sigma of the homokinetic coupling, in body coordinates.
+
+    Shaft 2 and link 4 are the mirror images (by ``M0``) of shaft 1 and link 3, as in :mod:`couplings`.
     """
-    from mobilitylab.core.kinematics import rotation
-    from mobilitylab.mechanisms.couplings import (
-        E1,
-        E3,
-        M0,
-        HomokineticCoupling,
-        hooke_output_angle,
-        hooke_ratio,
-        shaft2_axis,
-    )
+    from mobilitylab.mechanisms.couplings import M0
 
-    cp = coupling or HomokineticCoupling()
-    betas = np.asarray(betas_deg, float)
-    phi1s = np.arange(0.0, 360.0 - 1e-9, step_deg)
     L = cp.bearing
     p, u, s = np.asarray(cp.p1, float), np.asarray(cp.u1, float), np.asarray(cp.s0, float)
     u = u / np.linalg.norm(u)
-    shift = np.array([0.0, offset, 0.0])
-    r_shaft, r_arm, r_axis = 0.12, 0.08, 0.04
-
-    def shaft_pieces(sign: float) -> list:
-        pieces = [tube([sign * L, 0, 0], [0, 0, 0], r_shaft)]
-        flag_at = sign * 0.75 * L
-        pieces.append(slab([flag_at - 0.15, 0, 0], [0.3, 0, 0], [0, 0, 0.8], 0.04))  # flag: the turning angle
-        return pieces
-
-    # ---- homokinetic coupling (body coordinates as in couplings.py; shaft 2, link 4 mirrored by M0)
     q, v = M0 @ p, M0 @ u
-    sh1 = shaft_pieces(-1.0) + [tube([p[0], 0, 0], p, r_arm)]
-    sh2 = shaft_pieces(1.0) + [tube([q[0], 0, 0], q, r_arm)]
-    bodies = [
+    sh1 = _shaft_pieces(-1.0, L, r_shaft) + [tube([p[0], 0, 0], p, r_arm)]
+    sh2 = _shaft_pieces(1.0, L, r_shaft) + [tube([q[0], 0, 0], q, r_arm)]
+    return [
         Body3D("0", [merge_parts([_bearing(-L)], _color(0))],
                [Label("0", [-L, 0, 0.55]), Label("R3", [-L, 0, -0.6], "joint"),
                 Label("plane-symmetric coupling", [-L - 0.3, 0, 1.05], "note")], _color(0)),
@@ -730,14 +708,17 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
         Body3D("Σ", [Part(*slab([0, -1.8, -1.8], [0, 3.6, 0], [0, 0, 3.6], 0.01), "#b8c4d0", opacity=0.15)],
                [Label("Σ", [0, -1.6, 1.6], "joint")], "#9aa0a6"),
     ]
-    # ---- Hooke's joint (shaft 1: R = Rx(phi1); shaft 2: Rz(beta) Rx(phi2); cross: arms a (z) and b (y))
+
+
+def _hooke_bodies(L: float, r_shaft: float = 0.12, r_arm: float = 0.08) -> list[Body3D]:
+    """Hooke's joint: shaft 1 (fork across z), shaft 2 (fork across y), the cross and the frame's two bearings."""
     h = 0.9
     hk1 = [tube([-L, 0, 0], [-0.9, 0, 0], r_shaft), slab([-0.75 * L - 0.15, 0, 0], [0.3, 0, 0], [0, 0, 0.8], 0.04)]
     hk1 += _yoke(-1, 2, h, 0.9, r_arm)
     hk2 = [tube([0.9, 0, 0], [L, 0, 0], r_shaft), slab([0.75 * L - 0.15, 0, 0], [0.3, 0, 0], [0, 0, 0.8], 0.04)]
     hk2 += _yoke(1, 1, h, 0.9, r_arm)
     cross = [tube([0, 0, -h], [0, 0, h], r_arm), tube([0, -h, 0], [0, h, 0], r_arm), ball([0, 0, 0], 0.14)]
-    bodies += [
+    return [
         Body3D("1", [merge_parts(hk1, _color(1))], [Label("1", [-0.5 * L, 0, 0.15])], _color(1)),
         Body3D("2", [merge_parts(hk2, _color(2))], [Label("2", [0.5 * L, 0, 0.15])], _color(2)),
         Body3D("cross", [merge_parts(cross, _color(3))], [Label("cross", [0, 0.35, 0.35], "joint")], _color(3)),
@@ -745,6 +726,44 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
                [Label("0", [-L, 0, 0.5]), Label("Hooke's joint", [-L - 0.3, 0, 1.0], "note")], _color(0)),
         Body3D("0", [merge_parts([_bearing(L)], _color(0))], [], _color(0)),
     ]
+
+
+def _hooke_pose(a: float, b: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """Hooke's joint at input angle ``a`` and bend ``b`` (radians): ``phi2`` and the rotations of shaft 1, shaft 2
+    and the cross (shaft 1 ``Rx(phi1)``, shaft 2 ``Rz(beta) Rx(phi2)``, cross arms along the two forks)."""
+    from mobilitylab.core.kinematics import rotation
+    from mobilitylab.mechanisms.couplings import E1, E3, hooke_output_angle, shaft2_axis
+
+    ph = float(hooke_output_angle(a, b))
+    R1, R2 = rotation(E1, a), rotation(E3, b) @ rotation(E1, ph)
+    arm_a, arm_b = R1 @ [0, 0, 1.0], R2 @ [0, 1.0, 0]
+    if abs(arm_a @ arm_b) > 1e-9:
+        raise MechanismError(f"Hooke's joint: the cross arms are not perpendicular at phi1 = {np.degrees(a)}")
+    if not np.allclose(R2 @ [1.0, 0, 0], shaft2_axis(b)):
+        raise MechanismError("Hooke's joint: shaft 2 is off its axis")
+    return ph, R1, R2, np.column_stack([np.cross(arm_b, arm_a), arm_b, arm_a])
+
+
+def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), step_deg: float = 1.5,
+                  initial: tuple[float, float] = (40.0, 67.5), offset: float = 6.0, coupling: Any = None) -> PosedScene:
+    """The homokinetic coupling of Sect. 4.2.6 and, beside it, Hooke's joint, posed by ``beta`` and ``phi_1``.
+
+    ``phi_1`` makes a full turn in steps of ``step_deg``; the view opens at
+    ``initial = (beta, phi1)`` (degrees).  The see-through square is the
+    bisecting plane ``Sigma``.  Hooke's joint stands ``offset``
+    behind the coupling (along ``+y``, the side to which shaft 2 bends).  Body names: 0 the frame (bearings),
+    1 shaft 1, 2 shaft 2, 3 and 4 the links of the coupling; Hooke's joint
+    has shafts 1, 2 and the cross.  The plot shows both transmission ratios
+    ``dphi_2/dphi_1`` at the chosen ``beta``.
+    """
+    from mobilitylab.core.kinematics import rotation
+    from mobilitylab.mechanisms.couplings import E3, HomokineticCoupling, hooke_ratio
+
+    cp = coupling or HomokineticCoupling()
+    betas = np.asarray(betas_deg, float)
+    phi1s = np.arange(0.0, 360.0 - 1e-9, step_deg)
+    shift = np.array([0.0, offset, 0.0])
+    bodies = _coupling_bodies(cp) + _hooke_bodies(cp.bearing)
     n_frames = len(betas) * len(phi1s)
     Rs = np.empty((n_frames, len(bodies), 3, 3))
     ts = np.zeros((n_frames, len(bodies), 3))
@@ -758,7 +777,6 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
         sym = [cp.ratio(a, b, x) for a, x in zip(np.radians(np.append(phi1s, 360.0)), sols)]
         groups.append([Curve("plane-symmetric coupling", np.append(phi1s, 360.0), sym, "#0072B2"),
                        Curve("Hooke's joint", np.degrees(fine), hooke_ratio(fine, b), "#D55E00", dashed=True)])
-        e2 = shaft2_axis(b)
         for a_deg, x in zip(phi1s, sols[:-1]):
             a = np.radians(a_deg)
             T = cp.transforms(a, b, x)
@@ -767,16 +785,9 @@ def coupling_view(betas_deg: Sequence[float] = (0.0, 10.0, 20.0, 30.0, 40.0), st
                 Rs[f, int(k)], ts[f, int(k)] = T[k]
             Rs[f, 5] = rotation(E3, b)                        # the frame's bearing of shaft 2
             Rs[f, 6] = rotation(E3, b / 2)                    # the bisecting plane Sigma
-            ph = float(hooke_output_angle(a, b))
-            R1, R2 = rotation(E1, a), rotation(E3, b) @ rotation(E1, ph)
-            arm_a, arm_b = R1 @ [0, 0, 1.0], R2 @ [0, 1.0, 0]
-            if abs(arm_a @ arm_b) > 1e-9:
-                raise MechanismError(f"Hooke's joint: the cross arms are not perpendicular at phi1 = {a_deg}")
-            Rc = np.column_stack([np.cross(arm_b, arm_a), arm_b, arm_a])
+            ph, R1, R2, Rc = _hooke_pose(a, b)
             for k, Rk in ((7, R1), (8, R2), (9, Rc), (10, np.eye(3)), (11, rotation(E3, b))):
                 Rs[f, k], ts[f, k] = Rk, shift
-            if not np.allclose(R2 @ [1.0, 0, 0], e2):
-                raise MechanismError("Hooke's joint: shaft 2 is off its axis")
             phi2_sym[f], phi2_hk[f] = np.degrees(x[0]), np.degrees(ph)
             ratio_sym[f], ratio_hk[f] = cp.ratio(a, b, x), float(hooke_ratio(a, b))
             f += 1
