@@ -112,6 +112,7 @@ def test_planar_grid_of_pins_matches_rank_at_random_points():
 # --------------------------------------------------------------------------- issue 11: exact for every joint type
 from mobilitylab.analysis.generic import (  # noqa: E402
     COUNT_ONLY,
+    METHOD_LAMAN,
     METHOD_MOLECULAR,
     METHOD_TAY,
     PRIME,
@@ -154,7 +155,9 @@ def test_body_spinning_on_a_shared_pin():
     m = mechanism_from_dict(SHARED_PIN)
     g = generic_mobility(m)
     assert g.mobility == 1 and g.rigid_subsystems == [["A", "C"]] and g.immobile == ["A", "C"]
-    assert counting_theorem(m) is None
+    assert counting_theorem(m) == METHOD_LAMAN                      # a theorem now (tests/test_generic_laman.py)
+    e = modular_generic(m)
+    assert (e.mobility, e.rigid_subsystems, e.immobile) == (1, [["A", "C"]], ["A", "C"])
 
 
 def test_double_banana_flexes():
@@ -258,5 +261,8 @@ def test_issue_reproducers_through_the_command_line(tmp_path, data, generic, idl
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert (out["generic"], out["instantaneous"], out["idle"]) == (generic, 1, idle)
-    assert out["generic_method"].startswith("exact rank mod p at random realisations")
+    if data is SHARED_PIN:
+        assert out["generic_method"] == METHOD_LAMAN
+    else:
+        assert out["generic_method"].startswith("exact rank mod p at random realisations")
     assert out["rigid_subsystems"] == ([] if data is WEDGE else [["A", "C"]])

@@ -34,6 +34,8 @@ these cases, and only in these:
   Whiteley (Tay 1989, Whiteley 1988), which also follows from the molecular
   theorem of Katoh and Tanigawa (2011, *A proof of the molecular conjecture*,
   Discrete Comput. Geom. 45); label ``"pebble game (molecular theorem)"``.
+* planar ``R`` joints only, pins shared by any number of bodies: Laman's
+  theorem through the pins, label :data:`METHOD_LAMAN` (next section).
 * trees: no loops, so every joint's constraints are independent and the
   joint freedoms add up.
 
@@ -42,6 +44,36 @@ constraint moments at infinity (three planar sliders in a loop, a wedge,
 always move), the bars of a pin shared by several bodies all pass through one
 point, and ball joints give the double banana (every count satisfied, flexible
 for every realisation).
+
+Planar pins shared by several bodies: a bar-joint framework (Laman)
+--------------------------------------------------------------------
+Hypotheses: the motion is planar, every joint is a revolute pin (type ``R``;
+each joint is one point, shared by all the bodies it lists), and the geometry
+is generic: distinct joints are distinct points in general position (the
+given coordinates are ignored, so two joints drawn at one point still count
+as two points).  Then the mechanism is equivalent to a bar-joint framework on
+its pins (:func:`pin_framework`): the pin velocities ``u_j`` determine the
+body twists, since a body with two or more pins moves as the rigid motion of
+its pins (two distinct points fix a planar twist), a body with ``k >= 2`` pins
+being a rigid bar framework on them (a fan of ``2 k - 3`` bars; any rigid
+choice spans the same matroid), and a body with a single pin keeps one free
+spin about it.  (A body cannot hold one pin twice, so no body's pins
+coincide; a body with no pin does not exist: every body is named by a joint.)
+So, with ``V`` pins, ``r`` the generic rank of the bar framework and ``s``
+the bodies with one pin (the fixed body included),
+
+    ``F = 2 V - r + s - 3``
+
+(the free system has ``2 V - r + s`` freedoms, and fixing one body takes away
+three).  By Laman's theorem (Pollaczek-Geiringer 1927, Laman 1970) ``r`` is
+the size of a largest set of bars with at most ``2 k - 3`` bars on every ``k``
+pins, which the ``(2, 3)`` pebble game computes (Jacobs and Hendrickson :cite:`jacobs1997`,
+Lee and Streinu :cite:`lee2008pebble`; :class:`LamanGame`).  Rigid subsystems:
+two bodies with two or more pins are rigidly joined exactly when their pins lie
+in one rigid component of the framework (generically, vertices are mutually
+rigid exactly when they lie in one component); a body with one pin is rigidly
+joined to no other body (its spin is free), so a fixed body with one pin makes
+only itself immobile.
 
 The exact rank at random realisations, everywhere else
 -------------------------------------------------------
@@ -123,6 +155,9 @@ MAX_FRONT_WORK = 200_000_000
 METHOD_TAY = "pebble game (Tay)"
 METHOD_MOLECULAR = "pebble game (molecular theorem)"
 METHOD_TREE = "sum of joint freedoms (a tree: no loops)"
+METHOD_LAMAN = ("pebble game (2,3) on the pins (Laman's theorem; planar, revolute pins only, each shared by any "
+                "number of bodies, generic points: a bar-joint framework on the pins)")
+"""Label of :func:`laman_generic`: the theorem and its hypotheses."""
 
 
 @dataclass
@@ -148,7 +183,7 @@ class GenericResult:
         rigid component, the fixed body itself included).
     method
         How the value was found (module notes): ``"pebble game (Tay)"``,
-        ``"pebble game (molecular theorem)"``, ``"sum of joint freedoms (a tree:
+        ``"pebble game (molecular theorem)"``, :data:`METHOD_LAMAN`, ``"sum of joint freedoms (a tree:
         no loops)"``, ``"exact rank mod p at random realisations
         (Schwartz-Zippel, error <= ...)"``, or a labelled lower bound.
     exact
@@ -174,13 +209,17 @@ def counting_theorem(mechanism: Mechanism) -> str | None:
     >>> from mobilitylab.mechanisms.catalogue import build
     >>> counting_theorem(build("planar four-bar")), counting_theorem(build("Bennett linkage"))
     ('pebble game (Tay)', 'pebble game (molecular theorem)')
+    >>> from mobilitylab.core.model import Joint, Mechanism
+    >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar")
+    >>> counting_theorem(pin) == METHOD_LAMAN
+    True
     """
     if mechanism.loops == 0:
         return METHOD_TREE
     types = {j.type for j in mechanism.joints}
     shared = any(len(j.bodies) > 2 for j in mechanism.joints)
     if shared:
-        return None
+        return METHOD_LAMAN if mechanism.motion == "planar" and types == {"R"} else None
     if mechanism.motion == "spatial" and types == {"lines"}:
         return METHOD_TAY
     if types == {"R"}:
@@ -361,6 +400,271 @@ class PebbleGame:
         """Rigid components with two or more vertices (sorted vertex lists)."""
         self._expand()
         return sorted(sorted(g) for g in self.members.values() if len(g) > 1)
+
+
+# --------------------------------------------------------------------------- planar pins shared by bodies: Laman
+class LamanGame:
+    """The ``(2, 3)`` pebble game of a planar bar-joint framework, with its rigid components.
+
+    Vertices ``0 .. n-1`` (points of the plane), each with two pebbles; :meth:`add_edge`
+    inserts a bar and returns True if it is independent of the bars accepted before
+    (Jacobs and Hendrickson 1997; Lee and Streinu :cite:`lee2008pebble`).  By Laman's
+    theorem (Pollaczek-Geiringer 1927, Laman 1970) the accepted bars are a basis of
+    the generic rigidity matroid, so their number is the generic rank of the framework.
+
+    Rigid components (maximal rigid vertex sets; two of them share at most one
+    vertex; every accepted bar lies in exactly one) are kept up to date, and a bar
+    whose ends lie in one component is rejected at once (Lee and Streinu, Sect. 5).
+    Two shortcuts, each a theorem, avoid most pebble searches:
+
+    * a bar at a vertex of degree 0 or 1 (not doubling its bar) is independent (its
+      vertex was free); it is oriented away from that vertex, which holds a free pebble;
+    * after it a vertex of degree 2 joined to ``a`` and ``b`` of one component ``C``
+      makes ``C + v`` a component (a rigid set with a vertex of degree 2 stays rigid
+      without it, so no larger rigid set appears); otherwise ``v b`` is a component of its own.
+
+    Otherwise the pebbles are gathered (four on the two ends), and a new component
+    is searched for after an accepted bar: the vertices that cannot reach a free
+    pebble once three are held on its ends.
+
+    >>> game = LamanGame(4)              # a triangle, then a fourth point on two bars
+    >>> [game.add_edge(*e) for e in ((0, 1), (1, 2), (0, 2), (3, 0), (3, 1), (3, 2))]
+    [True, True, True, True, True, False]
+    >>> game.components()
+    [[0, 1, 2, 3]]
+    """
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+        self.pebbles = [2] * n
+        self.out: list[list[int]] = [[] for _ in range(n)]   # heads of the edges covered by v's pebbles
+        self.nbr: list[list[int]] = [[] for _ in range(n)]   # accepted bars at v (either direction)
+        self.comp_of: list[set[int]] = [set() for _ in range(n)]
+        self.comps: dict[int, set[int]] = {}
+        self._next = 0
+        self.accepted = 0
+
+    # -- components ---------------------------------------------------------
+    def common(self, u: int, v: int) -> int | None:
+        """The component holding both ``u`` and ``v``, or None."""
+        both = self.comp_of[u] & self.comp_of[v]
+        return next(iter(both)) if both else None
+
+    def _new_component(self, vertices: set[int]) -> None:
+        """Record a component; the old ones with two or more of its vertices lie inside it and go."""
+        inside: dict[int, int] = {}
+        for x in vertices:
+            for c in self.comp_of[x]:
+                inside[c] = inside.get(c, 0) + 1
+        for c, k in inside.items():
+            if k >= 2:
+                for x in self.comps.pop(c):
+                    self.comp_of[x].discard(c)
+        cid = self._next
+        self._next += 1
+        self.comps[cid] = vertices
+        for x in vertices:
+            self.comp_of[x].add(cid)
+
+    def _grow(self, cid: int, v: int, drop: int) -> None:
+        """Add ``v`` to component ``cid``; ``drop``, the component of v's first bar, lies inside it."""
+        for x in self.comps.pop(drop):
+            self.comp_of[x].discard(drop)
+        self.comps[cid].add(v)
+        self.comp_of[v].add(cid)
+
+    def components(self) -> list[list[int]]:
+        """Rigid components (sorted vertex lists, two vertices or more)."""
+        return sorted(sorted(c) for c in self.comps.values())
+
+    # -- pebble moves -------------------------------------------------------
+    def _find_pebble(self, x: int, locked: int) -> bool:
+        """Bring one free pebble to ``x`` along a directed path (never through ``locked``)."""
+        peb, out = self.pebbles, self.out
+        seen = {x, locked}
+        parent: dict[int, int] = {}
+        stack = [x]
+        while stack:
+            y = stack.pop()
+            for z in out[y]:
+                if z in seen:
+                    continue
+                seen.add(z)
+                parent[z] = y
+                if peb[z]:
+                    peb[z] -= 1
+                    w = z
+                    while w != x:                    # reverse the path x -> ... -> z
+                        p = parent[w]
+                        out[p].remove(w)
+                        out[w].append(p)
+                        w = p
+                    peb[x] += 1
+                    return True
+                stack.append(z)
+        return False
+
+    def add_edge(self, u: int, v: int) -> bool:
+        """Try to insert the bar ``u v``; True if accepted (independent)."""
+        if u == v or self.common(u, v) is not None:
+            return False
+        nbr, peb = self.nbr, self.pebbles
+        for x, y in ((u, v), (v, u)):
+            if len(nbr[x]) <= 1:                      # x was free: the bar is independent
+                self._insert(x, y)
+                if len(nbr[x]) == 1:
+                    self._new_component({x, y})
+                else:
+                    a = nbr[x][0]
+                    cid, first = self.common(a, y), self.common(x, a)
+                    if cid is not None and first is not None:
+                        self._grow(cid, x, first)
+                    else:
+                        self._new_component({x, y})
+                return True
+        while peb[u] < 2 and self._find_pebble(u, v):
+            pass
+        while peb[u] + peb[v] < 4:
+            if not self._find_pebble(v, u):
+                raise AssertionError(f"bar {u}-{v} outside every component is dependent")  # pragma: no cover
+        self._insert(u if peb[u] else v, v if peb[u] else u)
+        self._detect(u, v)
+        return True
+
+    def _insert(self, x: int, y: int) -> None:
+        """Accept the bar ``x y``, covered by a free pebble of ``x``."""
+        self.pebbles[x] -= 1
+        self.out[x].append(y)
+        self.nbr[x].append(y)
+        self.nbr[y].append(x)
+        self.accepted += 1
+
+    def _detect(self, u: int, v: int) -> None:
+        """After ``u v`` was accepted (three free pebbles on u and v): record its new component, if any."""
+        peb, out = self.pebbles, self.out
+        comp = {u, v}
+        stack = [u, v]
+        while stack:
+            for z in out[stack.pop()]:
+                if z not in comp:
+                    if peb[z]:
+                        self._new_component({u, v})   # no rigid set beyond the bar itself
+                        return
+                    comp.add(z)
+                    stack.append(z)
+        # reach(u, v) holds only the three pebbles on u and v: it is rigid.  Add every vertex
+        # that cannot reach a free pebble outside it (Lee and Streinu's component detection).
+        free: set[int] = set()
+        queue = [w for x in comp for w in self.nbr[x] if w not in comp]
+        while queue:
+            w = queue.pop()
+            if w in comp or w in free:
+                continue
+            seen, parent, st, hit = {w}, {}, [w], None
+            while st and hit is None:
+                y = st.pop()
+                if peb[y] or y in free:
+                    hit = y
+                    break
+                for z in out[y]:
+                    if z not in comp and z not in seen:
+                        seen.add(z)
+                        parent[z] = y
+                        st.append(z)
+            if hit is None:
+                comp |= seen
+                queue.extend(x for y in seen for x in self.nbr[y] if x not in comp)
+            else:
+                while hit != w:
+                    free.add(hit)
+                    hit = parent[hit]
+                free.add(w)
+        self._new_component(comp)
+
+
+def pin_framework(mechanism: Mechanism) -> tuple[int, list[list[int]], list[list[int]]]:
+    """The bar-joint framework on the pins of a planar mechanism of revolute pins (module notes).
+
+    Every joint is one pin (a vertex); a body with ``k >= 2`` pins becomes ``2 k - 3`` bars
+    on them, a fan ``q1 q2, q1 qi, q2 qi`` that is rigid for generic points.  Returns the
+    number of pins, each body's pins (joint indices, in :attr:`Mechanism.bodies` order)
+    and, per pin ``v`` in a breadth-first order, the other ends of the bars that join
+    ``v`` to pins earlier in that order (grouped two by two where one body gave them).
+
+    >>> from mobilitylab.core.model import Joint, Mechanism
+    >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar", ground="A")
+    >>> pin_framework(pin)
+    (2, [[0], [0, 1], [0, 1]], [[], [0, 0]])
+    """
+    joints = mechanism.joints
+    body_pins: dict[str, list[int]] = {b: [] for b in mechanism.bodies}
+    for i, j in enumerate(joints):
+        for b in j.bodies:
+            body_pins[b].append(i)
+    start = body_pins[mechanism.ground][0]
+    pos = {start: 0}
+    queue = [start]
+    for x in queue:
+        for b in joints[x].bodies:
+            for y in body_pins[b]:
+                if y not in pos:
+                    pos[y] = len(queue)
+                    queue.append(y)
+    back: list[list[int]] = [[] for _ in queue]
+    for b in mechanism.bodies:
+        q = sorted(pos[x] for x in body_pins[b])
+        if len(q) >= 2:
+            back[q[1]].append(q[0])
+            for qi in q[2:]:
+                back[qi] += [q[0], q[1]]
+    # vertices renumbered in breadth-first order; bodies' pins mapped to those numbers
+    pins = [[pos[x] for x in body_pins[b]] for b in mechanism.bodies]
+    return len(queue), pins, back
+
+
+def laman_generic(mechanism: Mechanism) -> GenericResult:
+    """Generic mobility of a planar mechanism whose joints are all revolute pins (shared or not).
+
+    Exact by Laman's theorem through :func:`pin_framework` (module notes); raises
+    :class:`~mobilitylab.core.errors.MechanismError` for any other mechanism.
+
+    >>> from mobilitylab.core.model import Joint, Mechanism
+    >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar", ground="A")
+    >>> g = laman_generic(pin)
+    >>> g.mobility, g.rigid_subsystems, g.immobile
+    (1, [['A', 'C']], ['A', 'C'])
+    """
+    if mechanism.motion != "planar" or any(j.type != "R" for j in mechanism.joints):
+        raise MechanismError("Laman's theorem needs a planar mechanism whose joints are all type 'R'")
+    V, pins, back = pin_framework(mechanism)
+    game = LamanGame(V)
+    for v in range(V):
+        ends = back[v]
+        if len(ends) > 2 and game.common(ends[0], ends[1]) is None:
+            pair = next(((a, b) for i, a in enumerate(ends) for b in ends[i + 1:] if game.common(a, b) is not None),
+                        None)
+            if pair is not None:                 # two ends in one component first: v joins it at once
+                rest = list(ends)
+                rest.remove(pair[0])
+                rest.remove(pair[1])
+                ends = [*pair, *rest]
+        for a in ends:
+            game.add_edge(v, a)
+    spinning = sum(1 for p in pins if len(p) == 1)
+    mobility = 2 * V - game.accepted + spinning - 3
+    groups: dict[int, list[str]] = {}
+    for b, p in zip(mechanism.bodies, pins):
+        if len(p) >= 2:
+            groups.setdefault(game.common(p[0], p[1]), []).append(b)
+    ground = mechanism.ground
+    comps = sorted((g for g in groups.values() if len(g) > 1),
+                   key=lambda g: (ground not in g, mechanism.index(g[0])))
+    immobile = next((g for g in comps if ground in g), [ground])
+    D, n = mechanism.D, mechanism.n
+    total = sum(max(p.constraints, 0) for p in mechanism.pairs)
+    rank = D * (n - 1) - mobility
+    return GenericResult(mobility=mobility, rank=rank, constraints=total, redundant=total - rank,
+                         rigid_subsystems=comps, immobile=list(immobile), method=METHOD_LAMAN)
 
 
 # --------------------------------------------------------------------------- arithmetic in GF(p)
@@ -780,8 +1084,8 @@ def generic_mobility(mechanism: Mechanism, method: str = "auto", seed: int = 0) 
         ``"auto"`` (default): the pebble game where a theorem makes it exact
         (:func:`counting_theorem`), otherwise the exact rank mod p at random
         realisations (module notes).  ``"exact"``: always the rank mod p.
-        ``"count"``: always the pebble game (labelled a lower bound where no
-        theorem applies).
+        ``"count"``: always a pebble game (the theorem's where one applies,
+        otherwise the body count, labelled a lower bound).
     seed
         Seed of the random realisations.
 
@@ -794,14 +1098,20 @@ def generic_mobility(mechanism: Mechanism, method: str = "auto", seed: int = 0) 
     Examples
     --------
     >>> from mobilitylab.core.model import Joint, Mechanism
-    >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar", ground="A")
-    >>> generic_mobility(pin).mobility, generic_mobility(pin, method="count").mobility
+    >>> wedge = Mechanism([Joint("P", ("g", "w1")), Joint("P", ("w1", "w2")), Joint("P", ("w2", "g"))],
+    ...                   motion="planar")
+    >>> generic_mobility(wedge).mobility, generic_mobility(wedge, method="count").mobility
     (1, 0)
+    >>> pin = Mechanism([Joint("R", ("B", "A", "C")), Joint("R", ("A", "C"))], motion="planar", ground="A")
+    >>> generic_mobility(pin).mobility, generic_mobility(pin).method == METHOD_LAMAN
+    (1, True)
     """
     if method not in ("auto", "exact", "count"):
         raise MechanismError(f"method must be 'auto', 'exact' or 'count', got {method!r}")
     theorem = counting_theorem(mechanism)
     if method == "count" or (method == "auto" and theorem is not None):
+        if theorem == METHOD_LAMAN:
+            return laman_generic(mechanism)
         out = _count(mechanism)
         out.method = theorem or COUNT_ONLY
         out.exact = theorem is not None
