@@ -158,3 +158,74 @@ def test_body_name_with_a_newline_gives_one_line(tmp_path):
 def test_the_good_four_bar_still_passes(tmp_path):
     proc = run_cli(_write(tmp_path, "ok.json", _text(FOURBAR)))
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+
+
+# The same files in-process (``mobilitylab.cli.main``): the subprocess runs above prove the real command
+# line, these let a mutation of ``mobilitylab.core.io`` be caught (a subprocess imports the unmutated copy).
+
+def assert_one_line_error_in_process(capsys, path: str, *needles: str) -> None:
+    from mobilitylab.cli import main
+
+    status = main(["analyze", path])
+    out, err = capsys.readouterr()
+    assert status == 2, (status, out[-500:], err[-2000:])
+    lines = err.splitlines()
+    assert len(lines) == 1, err[-2000:]
+    assert lines[0].startswith("mobilitylab: error: ")
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+    assert out == ""
+
+
+MODEL_ERRORS = {"numbers as strings"}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_hostile_file_in_process(tmp_path, capsys, case):
+    name, content, needles = CASES[case]
+    path = _write(tmp_path, name, content)
+    # the file's own limits name the file; a joint's geometry error (from the model) names the joint only
+    prefix = "mobilitylab: error: " if case in MODEL_ERRORS else f"mobilitylab: error: {path}: "
+    assert_one_line_error_in_process(capsys, path, prefix, *needles)
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/null"])
+def test_devices_are_not_read_in_process(capsys, device):
+    if not os.path.exists(device):
+        pytest.skip(f"{device} does not exist here")
+    assert_one_line_error_in_process(capsys, device, f"{device}: not a regular file (a device)")
+
+
+def test_fifo_and_directory_in_process(tmp_path, capsys):
+    fifo = tmp_path / "pipe.json"
+    os.mkfifo(fifo)
+    assert_one_line_error_in_process(capsys, str(fifo), "not a regular file (a FIFO (named pipe))")
+    assert_one_line_error_in_process(capsys, str(tmp_path), "not a regular file (a directory)")
+
+
+def test_size_limit_in_process(tmp_path, capsys):
+    from mobilitylab.core.io import MAX_FILE_BYTES
+
+    assert MAX_FILE_BYTES == 16 * 2 ** 20
+    p = tmp_path / "huge.json"
+    with open(p, "wb") as fh:
+        fh.truncate(MAX_FILE_BYTES + 1)
+    assert_one_line_error_in_process(capsys, str(p), "the file has 16,777,217 bytes, more than the limit of "
+                                                     "16,777,216")
+    with open(p, "r+b") as fh:                # exactly at the limit: read, then refused as JSON (all NUL bytes)
+        fh.truncate(MAX_FILE_BYTES)
+    assert_one_line_error_in_process(capsys, str(p), "malformed JSON at line 1, column 1")
+
+
+def test_names_with_newlines_in_process(tmp_path, capsys):
+    p = _write(tmp_path, "two\nlines.json", "{")
+    assert_one_line_error_in_process(capsys, p, "two\\nlines.json", "malformed JSON")
+    assert_one_line_error_in_process(capsys, str(tmp_path / "no\nsuch.json"), "no\\nsuch.json: no such file")
+
+
+def test_the_good_four_bar_in_process(tmp_path, capsys):
+    from mobilitylab.cli import main
+
+    assert main(["analyze", _write(tmp_path, "ok.json", _text(FOURBAR))]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and out.strip()

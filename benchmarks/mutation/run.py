@@ -9,6 +9,9 @@ score file.
     python benchmarks/mutation/run.py core/linalg.py analysis/grubler.py   # some modules
     python benchmarks/mutation/run.py --all                                   # every module below
     python benchmarks/mutation/run.py --list
+    python benchmarks/mutation/run.py core/io.py --mutants 'mobilitylab.core.io.x_loads*'   # a part
+
+One mutant runs at a time by default (``--jobs N`` for more): the machine is shared.
 
 Needs ``pip install -r benchmarks/requirements.txt`` (mutmut).  Scores go to
 ``benchmarks/mutation/scores.json`` (merged per module, with the date and the
@@ -84,12 +87,14 @@ def _results(stage: Path, env: dict) -> dict[str, str]:
     return status
 
 
-def run_module(module: str, work: Path, max_children: int, show: int = 40) -> dict:
+def run_module(module: str, work: Path, max_children: int, show: int = 40,
+               mutants: list[str] | None = None) -> dict:
+    """Stage ``module``, run mutmut on it (all its mutants, or the names/globs in ``mutants``), collect."""
     stage = _stage(module, work)
     env = dict(os.environ, PYTHONPATH=str(stage), MOBILITYLAB_NO_LIVE="1")
     started = _dt.datetime.now(_dt.timezone.utc)
-    proc = subprocess.run(["mutmut", "run", "--max-children", str(max_children)], cwd=stage, env=env,
-                          capture_output=True, text=True)
+    proc = subprocess.run(["mutmut", "run", "--max-children", str(max_children), *(mutants or [])], cwd=stage,
+                          env=env, capture_output=True, text=True)
     status = _results(stage, env)
     counts: dict[str, int] = {}
     for s in status.values():
@@ -108,11 +113,13 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40) -> di
     sdir.mkdir(exist_ok=True)
     (sdir / (module.replace("/", "_").removesuffix(".py") + ".txt")).write_text("\n\n".join(lines) + "\n")
     seconds = (_dt.datetime.now(_dt.timezone.utc) - started).total_seconds()
+    not_checked = counts.get("not checked", 0)
     return {"module": f"mobilitylab/{module}", "tests": MODULES[module], "date": started.date().isoformat(),
             "mutants": len(status), "killed": killed, "survived": counts.get("survived", 0),
-            "no_tests": counts.get("no tests", 0), "other": {k: v for k, v in counts.items()
-                                                              if k not in ("killed", "timeout", "survived",
-                                                                           "no tests")},
+            "no_tests": counts.get("no tests", 0), "not_checked": not_checked,
+            "partial": bool(not_checked), "selected": mutants or None,
+            "other": {k: v for k, v in counts.items()
+                      if k not in ("killed", "timeout", "survived", "no tests", "not checked")},
             "score": round(killed / judged, 4) if judged else None, "seconds": round(seconds),
             "mutmut_exit": proc.returncode, "mutmut": _version()}
 
@@ -128,7 +135,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--all", action="store_true")
     ap.add_argument("--list", action="store_true")
     ap.add_argument("--work", default="/tmp/mobilitylab-mutation")
-    ap.add_argument("--max-children", type=int, default=2)
+    ap.add_argument("--jobs", "--max-children", dest="max_children", type=int, default=1,
+                    help="mutants run at once (mutmut's --max-children; default 1: the machine is shared)")
+    ap.add_argument("--mutants", nargs="+", metavar="NAME",
+                    help="run only these mutant names or globs (one module; a partial run, marked so)")
     ap.add_argument("--show", type=int, default=40, help="survivors listed with their diff (the rest by name)")
     args = ap.parse_args(argv)
     if args.list:
@@ -139,14 +149,17 @@ def main(argv: list[str] | None = None) -> int:
     bad = [m for m in modules if m not in MODULES]
     if bad or not modules:
         ap.error(f"unknown module {bad[0]!r} (see --list)" if bad else "name modules or use --all")
+    if args.mutants and len(modules) != 1:
+        ap.error("--mutants needs exactly one module")
     scores_file = HERE / "scores.json"
     scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
     for module in modules:
-        r = run_module(module, Path(args.work), args.max_children, args.show)
+        r = run_module(module, Path(args.work), args.max_children, args.show, args.mutants)
         scores[r["module"]] = r
         scores_file.write_text(json.dumps(dict(sorted(scores.items())), indent=1) + "\n")
         print(f"{r['module']:40} {r['killed']:4}/{r['killed'] + r['survived']:<4} killed "
-              f"score {r['score']}  (no tests {r['no_tests']}, {r['seconds']} s)", flush=True)
+              f"score {r['score']}  (no tests {r['no_tests']}, not checked {r['not_checked']}, {r['seconds']} s)",
+              flush=True)
     return 0
 
 

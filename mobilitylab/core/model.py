@@ -209,9 +209,9 @@ class Mechanism:
         pair_owner: dict[frozenset, str] = {}
         geometry_flags = []
         for i, joint in enumerate(self.joints):
+            if not isinstance(joint, Joint):      # before joint_label, which reads joint.name
+                raise MechanismError(f"joint #{i + 1}: not a Joint (got {type(joint).__name__})")
             where = joint_label(joint, i)
-            if not isinstance(joint, Joint):
-                raise MechanismError(f"{where}: not a Joint")
             spec = joint_type(motion, joint.type, where)
             if len(joint.bodies) < 2:
                 raise MechanismError(f"{where}: field 'bodies' must name at least two bodies")
