@@ -134,3 +134,192 @@ def test_every_documented_key_is_accepted():
                              "description": "d", "joints": [{"name": "H", "type": "H", "bodies": ["a", "b"],
                                                              "point": [0, 0, 0], "axis": [0, 0, 1], "pitch": 0.1}]})
     assert (m.name, m.ground, m.sum_f) == ("n", "a", 1)
+
+
+# The limits of the file format on both sides, and the exact one-line messages (in-process: these are what a
+# change to mobilitylab.core.io must get past).
+
+def _error(text: str, fmt: str = "json") -> str:
+    with pytest.raises(MechanismError) as err:
+        loads(text, "m." + fmt, fmt)
+    return str(err.value)
+
+
+def _sphere(value) -> str:
+    return json.dumps({"joints": [{"type": "S", "bodies": ["a", "b"], "point": [value, 0, 0]}]})
+
+
+def test_limits_are_the_documented_ones():
+    from mobilitylab.core.io import MAX_DEPTH, MAX_DIGITS, MAX_FILE_BYTES, MAX_MAGNITUDE
+
+    assert (MAX_FILE_BYTES, MAX_DEPTH, MAX_MAGNITUDE, MAX_DIGITS) == (16777216, 32, 1e6, 40)
+
+
+@pytest.mark.parametrize("value, ok", [(1e6, True), (-1e6, True), (1000000, True), (-1000000, True),
+                                       (1000000.5, False), (-1000000.5, False), (1000001, False), (-1000001, False)])
+def test_magnitude_limit_on_both_sides(value, ok):
+    if ok:
+        assert loads(_sphere(value)).pairs[0].twists[1].tolist() == [0, 1, 0, 0, 0, value]
+    else:
+        assert _error(_sphere(value)) == (f"m.json: joints[0].point[0]: {value:.3g} is out of range (numbers must "
+                                          f"lie within +-1e+06; give lengths in a larger unit)")
+
+
+def test_number_literals_on_both_sides_of_the_digit_limit():
+    forty = "0." + "0" * 37 + "1"                                  # 40 characters
+    assert len(forty) == 40 and loads(_sphere(0).replace("[0, 0, 0]", f"[{forty}, 0, 0]")).n == 2
+    assert _error(_sphere(0).replace("[0, 0, 0]", f"[{forty}5, 0, 0]")) == (
+        "m.json: a number literal of 41 characters is too long (at most 40)")
+    big = "9" * 40                                                 # 40 digits: read, then out of range
+    assert "out of range (numbers must lie within +-1e+06" in _error(_sphere(0).replace("[0, 0, 0]", f"[{big}, 0, 0]"))
+    assert _error(_sphere(0).replace("[0, 0, 0]", f"[-{big}9, 0, 0]")) == (
+        "m.json: a number with 41 digits is out of range (numbers must lie within +-1e+06)")
+    assert _error(_sphere(0).replace("[0, 0, 0]", "[NaN, 0, 0]")) == "m.json: NaN is not a JSON number"
+    assert _error(_sphere(0).replace("[0, 0, 0]", "[-Infinity, 0, 0]")) == "m.json: -Infinity is not a JSON number"
+
+
+def test_json_depth_on_both_sides_of_the_limit():
+    def nested(k):   # the top object is level 1, "joints" level 2, then k - 2 lists
+        return '{"joints": ' + "[" * (k - 1) + "]" * (k - 1) + "}"
+    assert _error(nested(32)) == "m.json: joint #1: must be an object with 'type' and 'bodies'"
+    assert _error(nested(33)) == "m.json: nested more than 32 deep"
+    # brackets inside strings do not count
+    assert loads('{"name": "[[[[' + "[" * 40 + '", "joints": [{"type": "S", "bodies": ["a", "b"]}]}').name == (
+        "[[[[" + "[" * 40)
+
+
+def test_yaml_depth_on_both_sides_of_the_limit_and_after_many_siblings():
+    def nested(k):   # the top mapping is level 1
+        return "joints: " + "[" * (k - 1) + "]" * (k - 1) + "\n"
+    assert _error(nested(32), "yaml") == "m.yaml: joint #1: must be an object with 'type' and 'bodies'"
+    assert _error(nested(33), "yaml") == "m.yaml: nested more than 32 deep"
+    many = "joints:\n" + "".join(f"  - {{type: S, bodies: [b{k}, b{k + 1}], point: [{k}, 0, 0]}}\n" for k in range(60))
+    assert loads(many, "m.yaml", "yaml").n == 61                  # 60 siblings: the depth goes back down
+    deep_after = many.replace("joints:\n", "name: x\ndescription: " + "[" * 31 + "]" * 31 + "\njoints:\n")
+    assert _error(deep_after, "yaml") == "m.yaml: top-level key 'description' must be a string"
+    assert _error(many + "description: " + "[" * 32 + "]" * 32 + "\n", "yaml") == "m.yaml: nested more than 32 deep"
+
+
+def test_yaml_round_trip_of_a_large_mechanism():
+    import yaml
+
+    m = entries()["Stewart platform (SPS legs)"].builder()
+    again = loads(yaml.safe_dump(mechanism_to_dict(m)), "s.yaml", "yaml")
+    assert (again.n, again.m, again.sum_f, again.ground) == (m.n, m.m, m.sum_f, m.ground)
+    assert dumps(again) == dumps(m)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("a: &x [1]\nb: *x\n", "m.yaml: YAML aliases are not allowed in mechanism files (line 2, column 4)"),
+    ("joints: []\nmotion: planar\nmotion: spatial\n", "m.yaml: key 'motion' appears twice in one mapping (line 3)"),
+    ("? [a, b]\n: 1\njoints: []\n", "m.yaml: a YAML key must be a string"),
+    ("joints:\n  - {type: S, bodies: [a, b], point: [" + "1" * 41 + ", 0, 0]}\n",
+     "m.yaml: a number with 41 digits is out of range (line 2)"),
+    ("joints:\n  - {type: S, bodies: [a, b], point: [" + "1" * 40 + ", 0, 0]}\n",
+     "m.yaml: joints[0].point[0]: 1.11e+39 is out of range (numbers must lie within +-1e+06; give lengths in a "
+     "larger unit)"),
+    ("joints: [\n", "m.yaml: malformed YAML at line 2, column 1"),
+    ("when: 2001-12-14\njoints: []\n", "m.yaml: malformed YAML at line 1, column 7"),
+    ("joints: !!binary aGVsbG8=\n", "m.yaml: malformed YAML at line 1, column 9"),
+    ("joints: !!set {a: null}\n", "m.yaml: malformed YAML at line 1, column 9"),
+])
+def test_yaml_messages(text, message):
+    assert _error(text, "yaml") == message
+
+
+@pytest.mark.parametrize("text, message", [
+    ('{"joints": [], "joints": []}', "m.json: key 'joints' appears twice in one object"),
+    ('{"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, 0, 0]}], "name": true}',
+     "m.json: name: true is not allowed here (a number or a string is expected)"),
+    ('{"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, false, 0]}]}',
+     "m.json: joints[0].point[1]: false is not allowed here (a number or a string is expected)"),
+    ('{"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, 0, 0]}], "motion": 3}',
+     "m.json: top-level key 'motion' must be a string"),
+    ('{"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, 0, 0]}], "ground": ["a"]}',
+     "m.json: top-level key 'ground' must be a string"),
+    ('{"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, 0, 0]}], "name": 1}',
+     "m.json: top-level key 'name' must be a string"),
+    ('{"joints": {"type": "S"}}', "m.json: top-level key 'joints' must be a list of joint objects"),
+    ('{"joints": [{"name": 5, "type": "S", "bodies": ["a", "b"]}]}', "m.json: joint #1: field 'name' must be a string"),
+    ('{"joints": [{"name": "K", "bodies": ["a", "b"]}]}', "m.json: joint 'K' (#1): missing field 'type'"),
+    ('{"joints": [{"type": 5, "bodies": ["a", "b"]}]}', "m.json: joint #1: field 'type' must be a string"),
+    ('{"joints": [{"type": "S", "bodies": ["a", 5]}]}',
+     "m.json: joint #1: field 'bodies' must be a list of body names (strings)"),
+    ('{"joints": [{"type": "H", "bodies": ["a", "b"], "point": [0, 0, 0], "axis": [0, 0, 1], "pitch": true}]}',
+     "m.json: joints[0].pitch: true is not allowed here (a number or a string is expected)"),
+    ('{"motion": "planar", "center": [0, 0, 0], "joints": [{"type": "R", "bodies": ["a", "b"]}]}',
+     "m.json: top-level key 'center' applies only to spherical mechanisms (this one is planar)"),
+    ('{"center": [0, 0, 0], "joints": [{"type": "S", "bodies": ["a", "b"]}]}',
+     "m.json: top-level key 'center' applies only to spherical mechanisms (this one is spatial)"),
+    ("[1, 2]", "m.json: a mechanism file must hold one JSON object"),
+    ('{"joints": [', "m.json: malformed JSON at line 1, column 13: Expecting value"),
+    ('{"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, 0, 0], "axis": [1, 0, 0], "lines": 1}]}',
+     "joint #1: field 'axis' is not used by a spatial 'S' joint (it takes 'point')"),   # the model's, no file
+])
+def test_json_messages(text, message):
+    assert _error(text) == message
+
+
+def test_dict_api_paths_and_types():
+    with pytest.raises(MechanismFileError) as err:
+        mechanism_from_dict({"joints": [{"type": "S", "bodies": ["a", "b"], "point": (0, 0, 0)}]})
+    assert str(err.value) == "joints[0].point: a value of type tuple is not allowed in a mechanism file"
+    with pytest.raises(MechanismFileError) as err:
+        mechanism_from_dict({"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, 0, 2e6]}], "name": "n"})
+    assert str(err.value) == ("joints[0].point[2]: 2e+06 is out of range (numbers must lie within +-1e+06; give "
+                              "lengths in a larger unit)")
+    with pytest.raises(MechanismFileError) as err:
+        mechanism_from_dict({"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, float("nan"), 0]}]})
+    assert str(err.value) == "joints[0].point[1]: nan is not a finite number"
+    with pytest.raises(MechanismFileError, match="^a mechanism file must hold one JSON object$"):
+        mechanism_from_dict([])
+    with pytest.raises(MechanismFileError, match="^top-level key 'name' must be a string$"):
+        mechanism_from_dict({"joints": [{"type": "S", "bodies": ["a", "b"], "point": [0, 0, 0]}], "name": None})
+
+
+def test_file_names_are_printed_on_one_line(tmp_path):
+    from mobilitylab.core.io import printable
+
+    assert printable("plain.json") == "plain.json"
+    assert printable("a\nb\tc\x00.json") == "a\\nb\\tc\\x00.json"
+    assert printable(3) == "3"
+    with pytest.raises(MechanismFileError) as err:
+        loads("{", "two\nlines.json")
+    assert str(err.value).startswith("two\\nlines.json: malformed JSON at line 1, column 2")
+
+
+def test_load_picks_the_format_by_suffix(tmp_path):
+    text = "motion: planar\njoints:\n  - {type: R, bodies: [a, b], point: [0, 0]}\n"
+    for suffix in (".yaml", ".yml", ".YAML"):
+        p = tmp_path / f"m{suffix}"
+        p.write_text(text)
+        assert load(p).motion == "planar"
+    p = tmp_path / "m.json"
+    p.write_text(text)
+    with pytest.raises(MechanismFileError, match="malformed JSON at line 1, column 1"):
+        load(p)
+    p.write_bytes(b'{"name": "caf\xc3\xa9", "joints": [{"type": "S", "bodies": ["a", "b"]}]}')
+    assert load(p).name == "café"
+    p.write_bytes(b'{"name": "\xe9"}')
+    with pytest.raises(MechanismFileError, match=r"m\.json: not UTF-8 text \(byte 10\)$"):
+        load(p)
+
+
+def test_mechanism_to_dict_by_hand():
+    from mobilitylab.core.model import Joint, Mechanism
+
+    m = Mechanism([Joint("R", ("f", "c"), name="A", point=np.array([0.0, 1.0])), Joint("P", ("c", "s"), axis=(1, 0))],
+                  motion="planar", ground="c", name="slider")
+    assert mechanism_to_dict(m) == {"name": "slider", "motion": "planar", "ground": "c", "joints": [
+        {"name": "A", "type": "R", "bodies": ["f", "c"], "point": [0.0, 1.0]},
+        {"type": "P", "bodies": ["c", "s"], "axis": [1, 0]}]}
+    unnamed = Mechanism([Joint("S", ("a", "b"), point=(np.float64(0.5), np.int64(2), 0))])
+    d = mechanism_to_dict(unnamed)
+    assert d == {"motion": "spatial", "ground": "a", "joints": [{"type": "S", "bodies": ["a", "b"],
+                                                                  "point": [0.5, 2, 0]}]}
+    assert type(d["joints"][0]["point"][0]) is float and type(d["joints"][0]["point"][1]) is int
+    lines = Mechanism([Joint("lines", ("a", "b"), lines=[{"point": np.zeros(3), "direction": (1, 0, 0)}])])
+    assert mechanism_to_dict(lines)["joints"][0]["lines"] == [{"point": [0.0, 0.0, 0.0], "direction": [1, 0, 0]}]
+    assert dumps(unnamed, indent=None) == ('{"motion": "spatial", "ground": "a", "joints": [{"type": "S", '
+                                           '"bodies": ["a", "b"], "point": [0.5, 2, 0]}]}')
+    assert dumps(unnamed).startswith('{\n "motion": "spatial",\n "ground": "a",')

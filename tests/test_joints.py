@@ -166,3 +166,170 @@ def test_planar_joint_poles_and_symbols(kind: str) -> None:
     else:
         assert kind in JOINT_SYMBOLS, f"planar joint type {kind!r} needs a symbol in viz.planar.JOINT_SYMBOLS"
         draw_planar_mechanism(m)
+
+
+# The registry's own decisions, with literal expectations (messages, tolerances on both sides, twists by hand).
+
+def _one(motion: str, kind: str, **geometry) -> Mechanism:
+    return Mechanism([Joint(kind, ("g", "b"), **geometry)], motion=motion)
+
+
+def _message(motion: str, kind: str, **geometry) -> str:
+    with pytest.raises(MechanismError) as err:
+        _one(motion, kind, **geometry)
+    return str(err.value)
+
+
+def test_freedom_text_of_the_counted_types():
+    assert joint_type("spatial", "lines").freedom_text == "6 - number of lines"
+    assert joint_type("planar", "twists").freedom_text == "number of twists"
+    assert joint_type("spatial", "U").freedom_text == 2
+    assert JOINT_TYPES["spherical"] == {"R": 1, "twists": "number of twists"}
+
+
+def test_messages_of_the_registry():
+    seven = [[(0, 0, k), (1, 0, 0)] for k in range(7)]
+    assert _message("spatial", "lines", lines=seven) == ("joint #1: field 'lines' holds 7 lines, at most 6 are "
+                                                         "possible")
+    assert _message("planar", "twists", twists=[[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0]]) == (
+        "joint #1: field 'twists' holds 4 twists, at most 3 are possible")
+    assert _message("planar", "twists", twists=[[1, 0, 0], [2, 0, 0]]) == (
+        "joint #1: field 'twists' holds linearly dependent twists; give a basis of the joint's freedoms")
+    assert _message("spatial", "R", point=(0, 0, 0)) == (
+        "joint #1: missing field 'axis' (a spatial 'R' joint needs 'point', 'axis')")
+    assert _message("planar", "P", axis=(1, 0), point=(0, 0)) == (
+        "joint #1: field 'point' is not used by a planar 'P' joint (it takes 'axis')")
+    assert _message("spatial", "U", point=(0, 0, 0), axes=[(1, 0, 0)]) == (
+        "joint #1: field 'axes' must hold exactly 2 axes, got 1")
+    assert _message("spatial", "U", point=(0, 0, 0), axes=[(1, 0, 0), (-3, 0, 0)]) == (
+        "joint #1: the two 'axes' of a universal joint must not be parallel")
+    assert _message("spatial", "U", point=(0, 0, 0), axes=[(1, 0, 0), (0, 0, 0)]) == (
+        "joint #1: field 'axes[1]' must not be the zero vector")
+    assert _message("spatial", "lines", lines=[{"point": (0, 0, 0), "direction": (1, 0, 0), "x": 1, "a": 2}]) == (
+        "joint #1: field 'lines[0]' has unknown key 'a' (a line has 'point' and 'direction')")
+    assert _message("spatial", "lines", lines=[{"direction": (1, 0, 0)}]) == (
+        "joint #1: field 'lines[0]' is missing 'point'")
+    assert _message("spatial", "lines", lines=[[(0, 0, 0), (1, 0, 0)], [(0, 0, 0)]]) == (
+        "joint #1: field 'lines[1]' must be {'point': [...], 'direction': [...]}")
+    assert _message("spatial", "lines", lines=[[(0, 0, 0), (0, 0, 0)]]) == (
+        "joint #1: field 'lines[0].direction' must not be the zero vector")
+    assert _message("spatial", "lines", lines=[[(0, 0), (1, 0, 0)]]) == (
+        "joint #1: field 'lines[0].point' must have 3 coordinates, got 2 coordinates")
+    assert _message("spatial", "H", point=(0, 0, 0), axis=(0, 0, 1), pitch="x") == (
+        "joint #1: field 'pitch' must be a number")
+    assert _message("spatial", "twists", twists=[[1, 0, 0]]) == (
+        "joint #1: field 'twists[0]' must have 6 coordinates, got 3 coordinates")
+    with pytest.raises(MechanismError, match=r"^joint 'A': unknown joint type \['R'\] for a planar mechanism "
+                                             r"\(field 'type' must be one of 'R', 'P', 'slot', 'twists'\)$"):
+        joint_type("planar", ["R"], "joint 'A'")                   # an unhashable type name
+    with pytest.raises(MechanismError, match="^joint: unknown joint type 'S' for a spherical mechanism"):
+        joint_type("spherical", "S")
+
+
+@pytest.mark.parametrize("eps, parallel", [(1e-10, True), (1e-8, False)])
+def test_universal_joint_parallel_tolerance_on_both_sides(eps, parallel):
+    from mobilitylab.core.joints import PARALLEL_TOL
+
+    assert PARALLEL_TOL == 1e-9
+    geometry = dict(point=(0, 0, 0), axes=[(1, 0, 0), (1, eps, 0)])   # |u1 x u2| = eps (to 1e-20)
+    if parallel:
+        with pytest.raises(MechanismError, match="must not be parallel"):
+            _one("spatial", "U", **geometry)
+    else:
+        assert _one("spatial", "U", **geometry).pairs[0].f == 2
+
+
+@pytest.mark.parametrize("distance, offset, through", [
+    (1.0, 0.5e-9, True), (1.0, 2e-9, False),         # near the centre the tolerance is 1e-9 (absolute)
+    (1e4, 0.5e-5, True), (1e4, 2e-5, False),         # far along the axis it grows with the distance
+    (0.0, 0.5e-9, True), (0.0, 2e-9, False),
+])
+def test_spherical_axis_through_the_centre_tolerance(distance, offset, through):
+    c = np.array([1.0, -2.0, 3.0])
+    p = c + distance * np.array([0.0, 0.0, 1.0]) + offset * np.array([1.0, 0.0, 0.0])
+    m = lambda: Mechanism([Joint("R", ("g", "b"), axis=(0, 0, 1), point=p)], motion="spherical", center=c)  # noqa: E731
+    if through:
+        assert m().pairs[0].twists.tolist() == [[0.0, 0.0, 1.0]]
+    else:
+        with pytest.raises(MechanismError) as err:
+            m()
+        assert str(err.value) == (f"joint #1: the axis of a spherical R joint must pass through the centre "
+                                  f"[1.0, -2.0, 3.0] (field 'point' is {offset:.3g} off it)")
+
+
+def test_twists_by_hand():
+    def twists(motion, kind, **g):
+        return _one(motion, kind, **g).pairs[0].twists.tolist()
+
+    assert twists("spatial", "R", point=(1, 2, 3), axis=(0, 0, 2)) == [[0, 0, 1, 2, -1, 0]]
+    assert twists("spatial", "P", axis=(0, 3, 4)) == [[0, 0, 0, 0, 0.6, 0.8]]
+    assert twists("spatial", "H", point=(1, 0, 0), axis=(0, 0, 1), pitch=0.5) == [[0, 0, 1, 0, -1, 0.5]]
+    assert twists("spatial", "C", point=(0, 1, 0), axis=(1, 0, 0)) == [[1, 0, 0, 0, 0, -1], [0, 0, 0, 1, 0, 0]]
+    assert twists("spatial", "U", point=(0, 0, 1), axes=[(1, 0, 0), (0, 2, 0)]) == [
+        [1, 0, 0, 0, 1, 0], [0, 1, 0, -1, 0, 0]]
+    assert twists("spatial", "S", point=(0, 0, 1)) == [
+        [1, 0, 0, 0, 1, 0], [0, 1, 0, -1, 0, 0], [0, 0, 1, 0, 0, 0]]
+    assert twists("planar", "R", point=(2, 1)) == [[1, 1, -2]]
+    assert twists("planar", "P", axis=(3, 4)) == [[0, 0.6, 0.8]]
+    assert twists("planar", "slot", point=(2, 1), axis=(0, 5)) == [[1, 1, -2], [0, 0, 1]]
+    assert twists("spherical", "R", axis=(0, 4, 3)) == [[0, 0.8, 0.6]]
+    assert twists("planar", "twists", twists=[[0, 3, 4]]) == [[0, 0.6, 0.8]]   # scaled to unit length
+
+
+@pytest.mark.parametrize("normal", [(0, 0, 1), (0.2, 0.1, 1.0), (1, 0, 0), (0, -2, 0.1), (3, 3, 3)])
+def test_planar_contact_turns_about_the_normal_and_slides_in_the_plane(normal):
+    n = np.asarray(normal, float) / np.linalg.norm(normal)
+    T = _one("spatial", "E", normal=normal).pairs[0].twists
+    assert np.allclose(T[0], np.r_[n, 0, 0, 0])
+    for t in T[1:]:
+        assert np.allclose(t[:3], 0) and np.isclose(np.linalg.norm(t[3:]), 1) and np.isclose(t[3:] @ n, 0)
+    assert np.isclose(T[1, 3:] @ T[2, 3:], 0)                      # two different directions in the plane
+
+
+def test_lines_joint_counts_and_twists():
+    contact = _one("spatial", "lines", lines=[{"point": (0, 0, 1), "direction": (1, 0, 0)}])
+    (pair,) = contact.pairs
+    assert (pair.f, pair.constraints) == (5, 1)
+    wrench = np.array([1.0, 0, 0, 0, 1, 0])                        # the force along x through (0, 0, 1)
+    assert np.allclose(pair.twists[:, :3] @ wrench[3:] + pair.twists[:, 3:] @ wrench[:3], 0)
+    six = [[(0, 0, k), (1, 0, 0)] for k in range(3)] + [[(k, 0, 0), (0, 1, 0)] for k in range(3)]
+    assert _one("spatial", "lines", lines=six).sum_f == 0
+
+
+def test_descriptions_take_the_first_entry_of_each_name():
+    from mobilitylab.core.joints import descriptions
+
+    d = descriptions()
+    assert list(d) == ["R", "P", "H", "C", "U", "S", "E", "lines", "twists", "slot"]
+    assert d["R"] == "revolute (hinge) about an axis" and d["twists"].startswith("general joint")
+    assert names("spatial") == ["R", "P", "H", "C", "U", "S", "E", "lines", "twists"]
+
+
+def test_moved_geometry_by_hand():
+    from mobilitylab.core.joints import moved_geometry
+    from mobilitylab.core.kinematics import exp_twist, exp_twist_planar, rotation
+
+    quarter = exp_twist([0, 0, 1, 0, 0, 0], np.pi / 2)            # a quarter turn about z
+    shift = exp_twist([0, 0, 0, 1, 0, 0], 2.0)                    # a shift by 2 along x
+
+    def moved(joint, motion, frames, center=None):
+        return {k: np.round(v, 12).tolist() for k, v in moved_geometry(joint, motion, frames, center).items()}
+
+    r = Joint("R", ("a", "b"), point=(1, 0, 0), axis=(1, 0, 0))
+    assert moved(r, "spatial", [quarter]) == {"point": [0, 1, 0], "axis": [0, 1, 0]}
+    assert moved(r, "spatial", [shift]) == {"point": [3, 0, 0], "axis": [1, 0, 0]}
+    h = Joint("H", ("a", "b"), point=(1, 0, 0), axis=(0, 0, 1), pitch=0.3)
+    assert moved(h, "spatial", [shift]) == {"point": [3, 0, 0], "axis": [0, 0, 1]}          # pitch not moved
+    u = Joint("U", ("a", "b"), point=(1, 0, 0), axes=[(1, 0, 0), (0, 1, 0)])
+    # the point and the first axis with frames[0], the second axis with frames[1]
+    assert moved(u, "spatial", [shift, quarter]) == {"point": [3, 0, 0], "axes": [[1, 0, 0], [-1, 0, 0]]}
+    t = Joint("twists", ("a", "b"), twists=[[0, 0, 1, 0, 0, 0], [0, 0, 1, 0, 0, 0]])
+    # a rotation about z through the origin, carried by the shift: the axis through (2, 0, 0), v = -(2,0,0) x z
+    assert moved(t, "spatial", [shift, quarter]) == {"twists": [[0, 0, 1, 0, -2, 0], [0, 0, 1, 0, 0, 0]]}
+    slot = Joint("slot", ("a", "b"), point=(1, 0), axis=(1, 0))
+    turn = exp_twist_planar([np.pi / 2, 0, 0])
+    assert moved(slot, "planar", [np.eye(3), turn]) == {"point": [1, 0], "axis": [0, 1]}
+    sph = Joint("R", ("a", "b"), axis=(1, 0, 0), point=(2, 0, 0))
+    R = rotation([0, 0, 1], np.pi / 2)
+    assert moved(sph, "spherical", [R], center=(1, 0, 0)) == {"point": [1, 1, 0], "axis": [0, 1, 0]}
+    assert moved(Joint("R", ("a", "b"), axis=(1, 0, 0)), "spherical", [R]) == {"axis": [0, 1, 0]}   # no point

@@ -10,6 +10,11 @@ score file.
     python benchmarks/mutation/run.py --all                                   # every module below
     python benchmarks/mutation/run.py --list
     python benchmarks/mutation/run.py core/io.py --mutants 'mobilitylab.core.io.x_loads*'   # a part
+    python benchmarks/mutation/run.py core/io.py --survivors    # after new tests: the survivors again
+
+Verdicts are kept per module in ``--work`` (``<module>.status.json``); a run of
+some mutants (``--mutants``, ``--survivors``) is merged into them, so the score
+counts every mutant (those never run are "not checked" and make the run partial).
 
 One mutant runs at a time by default (``--jobs N`` for more): the machine is shared.
 
@@ -24,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import fnmatch
 import json
 import os
 import re
@@ -87,15 +93,41 @@ def _results(stage: Path, env: dict) -> dict[str, str]:
     return status
 
 
+def _status_file(module: str, work: Path) -> Path:
+    return work / (module.replace("/", "_").removesuffix(".py") + ".status.json")
+
+
 def run_module(module: str, work: Path, max_children: int, show: int = 40,
-               mutants: list[str] | None = None) -> dict:
-    """Stage ``module``, run mutmut on it (all its mutants, or the names/globs in ``mutants``), collect."""
+               mutants: list[str] | None = None, survivors_only: bool = False) -> dict:
+    """Stage ``module``, run mutmut on it, collect the verdicts.
+
+    All mutants, or only the names/globs in ``mutants`` and (``survivors_only``)
+    the survivors of the previous run; a partial run is merged into the verdicts
+    kept in ``work`` from the previous runs (the verdicts of the mutants it ran
+    replace the old ones; the mutants of a glob that matches a changed function are
+    all run again).
+    """
+    status_file = _status_file(module, work)
+    old: dict[str, str] = json.loads(status_file.read_text()) if status_file.exists() else {}
+    patterns = list(mutants or [])
+    if survivors_only:
+        if not old:
+            raise SystemExit(f"--survivors: no verdicts of an earlier run of {module} in {work}")
+        patterns += sorted(k for k, v in old.items() if v in ("survived", "suspicious"))
     stage = _stage(module, work)
     env = dict(os.environ, PYTHONPATH=str(stage), MOBILITYLAB_NO_LIVE="1")
     started = _dt.datetime.now(_dt.timezone.utc)
-    proc = subprocess.run(["mutmut", "run", "--max-children", str(max_children), *(mutants or [])], cwd=stage,
+    proc = subprocess.run(["mutmut", "run", "--max-children", str(max_children), *patterns], cwd=stage,
                           env=env, capture_output=True, text=True)
-    status = _results(stage, env)
+    fresh = _results(stage, env)
+    if patterns:
+        ran = {k for k in fresh if any(fnmatch.fnmatchcase(k, p) for p in patterns)}
+        status = {k: v for k, v in old.items() if k in fresh and k not in ran}
+        status.update({k: fresh[k] for k in ran})
+        status.update({k: "not checked" for k in fresh if k not in status})
+    else:
+        ran, status = set(fresh), fresh
+    status_file.write_text(json.dumps(dict(sorted(status.items())), indent=0) + "\n")
     counts: dict[str, int] = {}
     for s in status.values():
         counts[s] = counts.get(s, 0) + 1
@@ -106,7 +138,7 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
     for k, name in enumerate(survivors):
         if k < show:
             diff = subprocess.run(["mutmut", "show", name], cwd=stage, env=env, capture_output=True, text=True)
-            lines.append(diff.stdout.rstrip())
+            lines.append(f"# {name}: {status[name]}\n" + diff.stdout.rstrip())
         else:
             lines.append(f"# {name}: {status[name]} (diff: mutmut show {name}, in {stage})")
     sdir = HERE / "survivors"
@@ -116,11 +148,12 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
     not_checked = counts.get("not checked", 0)
     return {"module": f"mobilitylab/{module}", "tests": MODULES[module], "date": started.date().isoformat(),
             "mutants": len(status), "killed": killed, "survived": counts.get("survived", 0),
-            "no_tests": counts.get("no tests", 0), "not_checked": not_checked,
-            "partial": bool(not_checked), "selected": mutants or None,
+            "no_tests": counts.get("no tests", 0), "not_checked": not_checked, "partial": bool(not_checked),
             "other": {k: v for k, v in counts.items()
                       if k not in ("killed", "timeout", "survived", "no tests", "not checked")},
             "score": round(killed / judged, 4) if judged else None, "seconds": round(seconds),
+            "this_run": {"mutants_run": len(ran), "seconds": round(seconds), "load": os.getloadavg()[0],
+                         "merged_with_earlier_runs": bool(patterns)},
             "mutmut_exit": proc.returncode, "mutmut": _version()}
 
 
@@ -138,7 +171,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", "--max-children", dest="max_children", type=int, default=1,
                     help="mutants run at once (mutmut's --max-children; default 1: the machine is shared)")
     ap.add_argument("--mutants", nargs="+", metavar="NAME",
-                    help="run only these mutant names or globs (one module; a partial run, marked so)")
+                    help="run only these mutant names or globs (one module), merged into the earlier verdicts")
+    ap.add_argument("--survivors", action="store_true",
+                    help="run only the survivors of the earlier runs (one module), merged into their verdicts")
     ap.add_argument("--show", type=int, default=40, help="survivors listed with their diff (the rest by name)")
     args = ap.parse_args(argv)
     if args.list:
@@ -149,12 +184,16 @@ def main(argv: list[str] | None = None) -> int:
     bad = [m for m in modules if m not in MODULES]
     if bad or not modules:
         ap.error(f"unknown module {bad[0]!r} (see --list)" if bad else "name modules or use --all")
-    if args.mutants and len(modules) != 1:
-        ap.error("--mutants needs exactly one module")
+    if (args.mutants or args.survivors) and len(modules) != 1:
+        ap.error("--mutants and --survivors need exactly one module")
     scores_file = HERE / "scores.json"
     scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
     for module in modules:
-        r = run_module(module, Path(args.work), args.max_children, args.show, args.mutants)
+        r = run_module(module, Path(args.work), args.max_children, args.show, args.mutants, args.survivors)
+        previous = scores.get(r["module"], {})
+        r["runs"] = ([*previous.get("runs", []), {"date": r["date"], **r["this_run"]}]
+                     if r["this_run"]["merged_with_earlier_runs"] else [{"date": r["date"], **r["this_run"]}])
+        del r["this_run"]
         scores[r["module"]] = r
         scores_file.write_text(json.dumps(dict(sorted(scores.items())), indent=1) + "\n")
         print(f"{r['module']:40} {r['killed']:4}/{r['killed'] + r['survived']:<4} killed "

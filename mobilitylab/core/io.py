@@ -200,8 +200,9 @@ def _json_depth(text: str) -> int:
 
 
 def _parse_int(text: str) -> int:
-    if len(text.lstrip("-")) > MAX_DIGITS:
-        raise MechanismFileError(f"a number with {len(text)} digits is out of range (numbers must lie "
+    digits = len(text.lstrip("-"))              # the sign is not a digit
+    if digits > MAX_DIGITS:
+        raise MechanismFileError(f"a number with {digits} digits is out of range (numbers must lie "
                                  f"within +-{MAX_MAGNITUDE:g})")
     return int(text)
 
