@@ -195,8 +195,8 @@ def test_sparse_stresses_of_a_random_overbraced_framework():
 
 
 @settings(max_examples=60)
-@given(st.integers(0, 10_000), st.booleans())
-def test_sparse_factor_rank_and_null_space_match_the_svd(seed, pivot):
+@given(st.integers(0, 10_000), st.booleans(), st.booleans())
+def test_sparse_factor_rank_and_null_space_match_the_svd(seed, pivot, supernodal):
     rng = np.random.default_rng(seed)
     m, n = (int(x) for x in rng.integers(1, 25, size=2))
     A = sps.random(m, n, density=0.25, random_state=rng).toarray()
@@ -205,7 +205,8 @@ def test_sparse_factor_rank_and_null_space_match_the_svd(seed, pivot):
     if n > 2:
         A[:, -1] = A[:, 0] - 2 * A[:, 1]     # a dependent column
     groups = np.unique(np.sort(rng.integers(0, max(1, n // 2), size=n)), return_inverse=True)[1]
-    f = sparse_factor(sps.csr_matrix(A * 10.0 ** rng.integers(-4, 5)), groups, pivot_columns=pivot)
+    f = sparse_factor(sps.csr_matrix(A * 10.0 ** rng.integers(-4, 5)), groups, pivot_columns=pivot,
+                      supernodal=supernodal)
     r = numerical_rank(A)
     N = f.null_space()
     assert f.rank == r and N.shape == (n, n - r)
@@ -273,3 +274,35 @@ def test_sparse_motions_that_contradict_the_rank_are_refused(monkeypatch):
     r = instantaneous_mobility(build("planar four-bar"), method="sparse")
     with pytest.raises(MechanismError, match="found 0 first-order motions where the rank gives 1"):
         r.motions
+
+
+def test_supernodes_merge_chains_of_the_elimination_tree_and_keep_the_results():
+    """A grid's groups merge into far fewer steps, each step after the steps below it, same rank."""
+    from mobilitylab.core.linalg import elimination_order, supernodes
+
+    rng = np.random.default_rng(5)
+    K = 12
+    edges = [(i * K + j, i * K + j + 1) for i in range(K) for j in range(K - 1)]
+    edges += [(i * K + j, (i + 1) * K + j) for i in range(K - 1) for j in range(K)]
+    rows, cols, vals = [], [], []
+    for r, (u, v) in enumerate(edges):              # a 2-D grid of 3-column groups, one row per edge
+        for g in (u, v):
+            rows += [r] * 3
+            cols += [3 * g, 3 * g + 1, 3 * g + 2]
+            vals += list(rng.standard_normal(3))
+    M = sps.csr_matrix((vals, (rows, cols)), shape=(len(edges), 3 * K * K))
+    groups = np.repeat(np.arange(K * K), 3)
+    new, order = supernodes(M, groups)
+    assert len(np.unique(new)) < K * K / 2 and sorted(order.tolist()) == list(range(len(np.unique(new))))
+    # every old group lies in one new group
+    assert all(len(np.unique(new[groups == g])) == 1 for g in range(K * K))
+    # the given order is the one refined: a group of the order's last step is in the last new step
+    last = elimination_order(M, groups)[-1]
+    assert new[groups == last][0] == order[-1]
+    plain = sparse_factor(M, groups, pivot_columns=True)
+    merged = sparse_factor(M, groups, pivot_columns=True, supernodal=True)
+    assert merged.rank == plain.rank == numerical_rank(M.toarray())
+    assert len(merged.steps) == len(np.unique(new)) < len(plain.steps)
+    assert numerical_rank(M.toarray()[:, merged.pivots]) == merged.rank == len(merged.pivots)
+    N = merged.null_space()
+    assert N.shape[1] == M.shape[1] - merged.rank and np.abs(M @ N).max() < 1e-10

@@ -675,25 +675,25 @@ def joint_equations(mechanism: Mechanism, scale: np.ndarray) -> Any:
     D = mechanism.D
     order = [b for b in mechanism.bodies if b != mechanism.ground]
     pos = {b: k for k, b in enumerate(order)}
-    nb = len(order)
-    ri, ci, vals = [], [], []
-    q0 = D * nb
+    pairs = mechanism.pairs
+    m, nb = len(pairs), len(order)
     eye = np.arange(D)
-    for k, p in enumerate(mechanism.pairs):
-        S = p.twists * scale                                          # (f, D)
-        for sign, body in ((-1.0, p.a), (1.0, p.b)):
-            q = pos.get(body)
-            if q is not None:
-                ri.append(D * q + eye)
-                ci.append(D * k + eye)
-                vals.append(np.full(D, sign))
-        f = S.shape[0]
-        ri.append(np.repeat(np.arange(q0, q0 + f), D))
-        ci.append(np.tile(D * k + eye, f))
+    ri, ci, vals = [], [], []
+    for sign, side in ((-1.0, [pos.get(p.a, -1) for p in pairs]), (1.0, [pos.get(p.b, -1) for p in pairs])):
+        q = np.asarray(side, int).reshape(m)
+        k = np.nonzero(q >= 0)[0]                                     # the joints on a moving body
+        ri.append((D * q[k, None] + eye).ravel())
+        ci.append((D * k[:, None] + eye).ravel())
+        vals.append(np.full(D * len(k), sign))
+    f = np.fromiter((p.twists.shape[0] for p in pairs), int, m)
+    if f.sum():
+        S = np.concatenate([p.twists for p in pairs if p.twists.shape[0]]) * scale   # (sum f, D)
+        joint_of_rate = np.repeat(np.arange(m), f)
+        ri.append(np.repeat(D * nb + np.arange(int(f.sum())), D))
+        ci.append((D * joint_of_rate[:, None] + eye).ravel())
         vals.append(-S.ravel())
-        q0 += f
     return sps.csr_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))),
-                          shape=(q0, D * len(mechanism.pairs)))
+                          shape=(D * nb + int(f.sum()), D * m))
 
 
 def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool | None) -> InstantaneousResult:
@@ -718,7 +718,8 @@ def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool |
     grub = grubler_of(mechanism)
     ET = joint_equations(mechanism, scale)
     # one group per joint as given (a pin shared by p bodies is p - 1 pairs, eliminated together)
-    efac = sparse_factor(ET, np.repeat([p.index for p in pairs], D), rtol, pivot_columns=True)
+    efac = sparse_factor(ET, np.repeat([p.index for p in pairs], D), rtol, pivot_columns=True,
+                        supernodal=True)
     rank = rows - efac.nullity                 # rank A = rank E - D (n - 1), rank E = D m - nullity
     mobility = cols - rank
     defect = mobility - grub
@@ -732,7 +733,7 @@ def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool |
         cs = constraint_system(mechanism)
         if not cs.K.shape[1]:
             return np.eye(cols)[:, :0] if mobility == 0 else np.eye(cols)
-        Tb = sparse_factor(cs.K, np.repeat(np.arange(len(cs.order)), D), rtol).null_space()
+        Tb = sparse_factor(cs.K, np.repeat(np.arange(len(cs.order)), D), rtol, supernodal=True).null_space()
         pos = {b: k for k, b in enumerate(cs.order)}
         Q = np.zeros((cols, Tb.shape[1]))
         c = 0

@@ -266,8 +266,101 @@ class SparseFactor:
         return T if sparse else T.toarray()
 
 
-_COMPRESS = 1.5
-"""Rows left over by a step are compressed to a triangle when they exceed this many times their columns."""
+_RELAX = 0.25
+"""Relaxed amalgamation: a child joins its parent's step when the zeros this adds to its rows are at most
+this fraction of the merged front's columns (or at most ``_RELAX_COLUMNS`` columns)."""
+_RELAX_COLUMNS = 8
+_MAX_WIDTH = 400
+"""No merged step eliminates more columns than this (its pivot block gets a dense SVD or pivoted QR)."""
+
+
+def supernodes(M: Any, groups: np.ndarray, order: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Amalgamated column groups: chains of the elimination tree eliminated in one step.
+
+    A symbolic pass of :func:`sparse_factor`'s elimination (in ``order``, default
+    :func:`elimination_order`) gives every group's front: the later groups that
+    its rows reach.  The parent of a group, in the elimination tree, is the first
+    of them.  A group joins its parent's step when its front is the parent's
+    front with the parent added (a fundamental supernode: no new zeros), or when
+    the zeros this adds are few (``_RELAX``, ``_RELAX_COLUMNS``), as long as the
+    step stays under ``_MAX_WIDTH`` columns.  Returns the new group of every
+    column and the new groups' elimination order (a step after all the steps
+    below it in the tree), ready for :func:`sparse_factor`.
+
+    >>> import scipy.sparse as sps
+    >>> path = sps.csr_matrix(np.eye(6) + np.eye(6, k=1))          # a chain: one step
+    >>> g, o = supernodes(path, np.arange(6))
+    >>> g.tolist(), o.tolist()
+    ([0, 0, 0, 0, 0, 0], [0])
+    """
+    import scipy.sparse as sps
+
+    M = sps.csr_matrix(M)
+    groups = np.asarray(groups, int)
+    G = int(groups.max()) + 1 if len(groups) else 0
+    if order is None:
+        order = elimination_order(M, groups) if M.nnz else np.arange(G)
+    order = np.asarray(order, int)
+    if G <= 1 or not M.nnz:
+        return groups.copy(), order
+    pos = np.empty(G, int)
+    pos[order] = np.arange(G)
+    width = np.bincount(pos[groups], minlength=G)                  # columns per position
+    rows, cols = M.nonzero()
+    B = sps.csr_matrix((np.ones(len(rows)), (rows, pos[groups[cols]])), shape=(M.shape[0], G))
+    lead = np.full(M.shape[0], G)
+    nz = np.diff(B.indptr) > 0
+    B.sort_indices()
+    lead[nz] = B.indices[B.indptr[:-1][nz]]                        # the first position of every row
+    keep = lead < G
+    L = sps.csr_matrix((np.ones(int(keep.sum())), (lead[keep], np.nonzero(keep)[0])), shape=(G, M.shape[0]))
+    S0 = sps.csr_matrix(L @ B)                                      # per position: what its own rows reach
+    parent, front = _symbolic(S0, G)
+    top = _amalgamate(parent, front, width)
+    new_of_pos = np.unique(top, return_inverse=True)[1]           # labels in order of the top positions
+    k = int(new_of_pos.max()) + 1
+    return new_of_pos[pos[groups]], np.arange(k)
+
+
+def _symbolic(S0: Any, G: int) -> tuple[np.ndarray, list[set[int]]]:
+    """Parent and front (later positions reached) of every position of the row-merge elimination."""
+    parent = np.full(G, -1)
+    front: list[set[int]] = [set() for _ in range(G)]
+    children: list[list[int]] = [[] for _ in range(G)]
+    indptr, ind = S0.indptr, S0.indices
+    for p in range(G):
+        s = set(ind[indptr[p]:indptr[p + 1]].tolist())
+        for c in children[p]:
+            s |= front[c]
+        s.discard(p)
+        front[p] = s
+        if s:
+            q = min(s)
+            parent[p] = q
+            children[q].append(p)
+    return parent, front
+
+
+def _amalgamate(parent: np.ndarray, front: list[set[int]], width: np.ndarray) -> np.ndarray:
+    """The top position of the step of every position, after the merges of :func:`supernodes`."""
+    G = len(parent)
+    top = np.arange(G)
+    step_width = width.astype(int).copy()                       # columns of the step topped by p
+    fcols = np.array([int(width[list(f)].sum()) if f else 0 for f in front])
+    for c in range(G):                                          # children before parents
+        p = int(parent[c])
+        if p < 0:
+            continue
+        merged = step_width[c] + step_width[p]
+        zeros = fcols[p] + width[p] - fcols[c]                  # columns of the parent's front c misses
+        if merged <= _MAX_WIDTH and (zeros <= _RELAX_COLUMNS or zeros <= _RELAX * (merged + fcols[p])):
+            top[c] = p
+            step_width[p] = merged
+    # follow the merges to the top of every chain (parents come later, so one backward pass)
+    for c in range(G - 1, -1, -1):
+        if top[c] != c:
+            top[c] = top[top[c]]
+    return top
 
 
 def single_threaded_blas() -> Any:
@@ -290,29 +383,37 @@ def single_threaded_blas() -> Any:
 
 
 def sparse_factor(M: Any, groups: np.ndarray | None = None, rtol: float = DEFAULT_RTOL, *,
-                  pivot_columns: bool = False, order: np.ndarray | None = None) -> SparseFactor:
-    """Rank-revealing orthogonal elimination of the sparse matrix ``M``, one column group at a time.
+                  pivot_columns: bool = False, order: np.ndarray | None = None,
+                  supernodal: bool = False) -> SparseFactor:
+    """Rank-revealing multifrontal orthogonal elimination of the sparse matrix ``M``, one column group at a time.
 
     The column groups (``groups[c]`` is the group of column ``c``; default one
     group per column) are eliminated in a fill-reducing order
-    (:func:`elimination_order`).  At each step the rows that touch the group --
-    original rows whose first group it is and the rows left over by earlier steps
-    -- are gathered into one dense front and reduced by a Householder QR; the
-    front's block on the group's columns is split by an SVD (or, with
-    ``pivot_columns``, a column-pivoted QR that names the pivot columns) into
-    pivot directions, whose singular values exceed the tolerance, and free
-    directions.  The rows left without the group go on to the step of their
-    next group, compressed to at most as many rows as they have columns.
+    (:func:`elimination_order`, or ``order``).  With ``supernodal=True`` the
+    groups that the elimination tree chains together are merged first
+    (:func:`supernodes`), and each step eliminates one such chain: far fewer
+    steps, each one a larger LAPACK call, with pivoting over the whole chain.
+
+    At each step the rows that touch the group -- original rows whose first group
+    it is and the rows left over by earlier steps -- are gathered into one dense
+    front and reduced to a triangle by a Householder QR (LAPACK ``geqrf``).  The
+    triangle's block on the group's columns is split by an SVD (or, with
+    ``pivot_columns``, a column-pivoted QR, ``geqp3``, that names the pivot
+    columns) into pivot directions, whose singular values (pivoted-QR diagonal
+    entries) exceed the tolerance, and free directions.  The rows left without
+    the group (at most as many as the front's later columns) go on to the step
+    of their next group.
 
     Tolerance: a pivot counts when its singular value exceeds
     ``tol = rtol * s_max(M)`` (``s_max`` from :func:`sparse_norm_estimate`).
     This is :func:`numerical_rank`'s relative rule with the singular values of
     the small pivot blocks in place of those of the whole matrix: every
     orthogonal step keeps the norm, so scaling ``M`` scales the pivots and
-    ``tol`` alike and no decision changes, and every neglected direction is
-    below ``tol``.  Like any QR with restricted pivoting it can in principle
-    miss a tiny singular value spread over many groups; the tests compare it
-    with the SVD on the catalogue and on random mechanisms.
+    ``tol`` alike and no decision changes, and every neglected direction (and
+    every left-over row dropped because its norm is at most ``tol``) is below
+    ``tol``.  Like any QR with restricted pivoting it can in principle miss a
+    tiny singular value spread over many groups; the tests compare it with the
+    SVD on the catalogue and on random mechanisms.
 
     >>> import scipy.sparse as sps
     >>> M = sps.csr_matrix(np.array([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 3.0]]))
@@ -321,139 +422,188 @@ def sparse_factor(M: Any, groups: np.ndarray | None = None, rtol: float = DEFAUL
     (2, 1)
     >>> bool(np.allclose(M @ f.null_space(), 0))
     True
+    >>> sorted(sparse_factor(M, supernodal=True, pivot_columns=True).pivots) in ([0, 2], [1, 2])
+    True
     """
     with single_threaded_blas():
-        return _sparse_factor(M, groups, rtol, pivot_columns, order)
+        return _sparse_factor(M, groups, rtol, pivot_columns, order, supernodal)
 
 
-def _sparse_factor(M: Any, groups: np.ndarray | None, rtol: float, pivot_columns: bool,
-                   order: np.ndarray | None) -> SparseFactor:
-    import scipy.linalg
-    import scipy.sparse as sps
-    from scipy.linalg.lapack import dgeqrf, dormqr
+@dataclass
+class _Plan:
+    """What :func:`_sparse_factor` needs to know about ``M`` before the first step.
 
-    M = sps.csr_matrix(M, dtype=float)
+    Columns are renamed by their elimination rank (``col_of_rank``); the group at
+    position ``p`` owns the ranks ``start[p] .. start[p + 1] - 1``; the original
+    rows whose first group is at position ``p`` are ``bounds[p] .. bounds[p + 1] - 1``
+    of the CSR arrays ``indptr, ranks, data`` (column indices as ranks).
+    """
+
+    col_of_rank: np.ndarray
+    pos_of_rank: np.ndarray
+    start: np.ndarray
+    bounds: np.ndarray
+    indptr: np.ndarray
+    ranks: np.ndarray
+    data: np.ndarray
+
+
+def _plan(M: Any, groups: np.ndarray, order: np.ndarray | None) -> _Plan:
+    """The elimination order of the columns and the original rows sorted by their first step."""
     m, n = M.shape
-    groups = np.arange(n) if groups is None else np.asarray(groups, int)
     G = int(groups.max()) + 1 if n else 0
-    smax = sparse_norm_estimate(M)
-    tol = rtol * smax
     if order is None:
         order = elimination_order(M, groups) if M.nnz else np.arange(G)
     pos_of_group = np.empty(G, int)
-    pos_of_group[order] = np.arange(G)
-    colpos = pos_of_group[groups]                       # elimination position of every column
-    # sort columns by (position of their group, column)
-    col_rank = np.lexsort((np.arange(n), colpos))       # columns in elimination order
+    pos_of_group[np.asarray(order, int)] = np.arange(G)
+    colpos = pos_of_group[groups]
+    col_of_rank = np.lexsort((np.arange(n), colpos))
     rank_of_col = np.empty(n, int)
-    rank_of_col[col_rank] = np.arange(n)
-    cols_at = np.split(col_rank, np.cumsum(np.bincount(colpos, minlength=G))[:-1])   # per position
-    # original rows, assembled at the step of their first group
-    Mc = M.tocsr()
-    Mc.sort_indices()
+    rank_of_col[col_of_rank] = np.arange(n)
+    start = np.concatenate([[0], np.cumsum(np.bincount(colpos, minlength=G))])
+    M = M.tocsr()
     lead = np.full(m, G)
-    nz_rows = np.diff(Mc.indptr) > 0
+    nz = np.diff(M.indptr) > 0
     if M.nnz:
-        lead[nz_rows] = np.minimum.reduceat(colpos[Mc.indices], Mc.indptr[:-1][nz_rows])
-    rows_at = np.argsort(lead, kind="stable")
-    Ms = Mc[rows_at]
-    bounds = np.searchsorted(lead[rows_at], np.arange(G + 1))
-    indptr, indices, data = Ms.indptr, Ms.indices, Ms.data
+        lead[nz] = np.minimum.reduceat(colpos[M.indices], M.indptr[:-1][nz])
+    Ms = M[np.argsort(lead, kind="stable")]
+    bounds = np.searchsorted(np.sort(lead), np.arange(G + 1))
+    return _Plan(col_of_rank=col_of_rank, pos_of_rank=colpos[col_of_rank], start=start, bounds=bounds,
+                 indptr=Ms.indptr, ranks=rank_of_col[Ms.indices], data=Ms.data)
+
+
+def _sparse_factor(M: Any, groups: np.ndarray | None, rtol: float, pivot_columns: bool,
+                   order: np.ndarray | None, supernodal: bool = False) -> SparseFactor:
+    import scipy.sparse as sps
+
+    M = sps.csr_matrix(M, dtype=float)
+    M.sum_duplicates()
+    m, n = M.shape
+    groups = np.arange(n) if groups is None else np.asarray(groups, int)
+    tol = rtol * sparse_norm_estimate(M)
+    if supernodal:
+        groups, order = supernodes(M, groups, order)
+    plan = _plan(M, groups, order)
     pending: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
+    slot = np.zeros(n, int)                      # scratch: a column's place in the current front
     steps: list = []
-    pivots: list[int] = []
     rank = 0
-    for p in range(G):
-        cols_g = cols_at[p]
-        parts = pending.pop(p, [])
-        lo, hi = bounds[p], bounds[p + 1]
-        if hi > lo:
-            a, b = indptr[lo], indptr[hi]
-            idx = indices[a:b]
-            used = np.unique(idx)
-            block = np.zeros((hi - lo, len(used)))
-            block[np.repeat(np.arange(hi - lo), np.diff(indptr[lo:hi + 1])), np.searchsorted(used, idx)] = data[a:b]
-            parts.append((used, block))
-        w = len(cols_g)
-        if not parts:
-            steps.append((cols_g, np.zeros((w, 0)), np.zeros((0, 0)), np.zeros(0, int), np.eye(w),
-                          np.zeros(0, int), None, 0))
+    for p in range(len(plan.start) - 1):
+        own = np.arange(plan.start[p], plan.start[p + 1])
+        front = _assemble(plan, p, own, pending.pop(p, []), slot)
+        if front is None:
+            w = len(own)
+            steps.append((plan.col_of_rank[own], np.zeros((w, 0)), np.zeros((0, 0)), np.zeros(0, int),
+                          np.eye(w), np.zeros(0, int)))
             continue
-        allcols = np.unique(np.concatenate([c for c, _ in parts] + [cols_g]))
-        allcols = allcols[np.argsort(rank_of_col[allcols], kind="stable")]      # group's columns first
-        key = rank_of_col[allcols]                                              # increasing
-        nrows = sum(d.shape[0] for _, d in parts)
-        if len(parts) == 1 and np.array_equal(parts[0][0], allcols):
-            F = parts[0][1]
-        else:
-            F = np.zeros((nrows, len(allcols)))
-            r0 = 0
-            for cc, d in parts:
-                F[r0:r0 + d.shape[0], np.searchsorted(key, rank_of_col[cc])] = d
-                r0 += d.shape[0]
-        if nrows > w:            # Householder QR of the group's columns only, applied to the rest
-            qr, tau, _, _ = dgeqrf(np.asfortranarray(F[:, :w]))
-            k = w
-            C = np.asfortranarray(F[:, w:])
-            if C.shape[1]:
-                C, _, _ = dormqr("L", "T", qr, tau, C, max(1, 64 * C.shape[1]))
-            Bg = np.triu(qr[:k])
-            rest, tail = C[:k], C[k:]
-        else:
-            k = nrows
-            Bg, rest, tail = F[:, :w], F[:, w:], F[:0, w:]
-        if pivot_columns:
-            Qp, Rp, perm = scipy.linalg.qr(Bg, pivoting=True, check_finite=False)
-            dg = np.abs(np.diag(Rp))
-            r = int(np.sum(dg > tol)) if dg.size else 0
-            top = Qp.T @ rest
-            kept = ("qr", Rp, perm, top[:r].copy(), dg[:r])
-        else:
-            U, s, vt = np.linalg.svd(Bg, full_matrices=True)
-            r = int(np.sum(s > tol))
-            top = U.T @ rest
-            kept = ("svd", s, vt, top[:r].copy(), s[:r])
-        rank += r
-        later = allcols[w:]
-        steps.append(_step(cols_g, later, kept, r))
-        gen = np.vstack([top[r:], tail])
-        if gen.size:
-            keep = np.linalg.norm(gen, axis=1) > tol
-            gen = gen[keep]
-        if gen.shape[0] == 0 or gen.shape[1] == 0:
-            continue
-        if gen.shape[0] > _COMPRESS * gen.shape[1]:     # bound the rows: keep only a triangle
-            gen = np.linalg.qr(gen, mode="r")
-        nonzero = np.any(gen != 0.0, axis=0)
-        if not nonzero.any():
-            continue
-        gcols, gen = later[nonzero], gen[:, nonzero]
-        pending.setdefault(int(colpos[gcols[0]]), []).append((gcols, gen))
-    if pivot_columns:
-        pivots = [int(st[0][j]) for st in steps for j in st[5]]
+        F, cols = front
+        step, gen = _reduce(F, len(own), tol, pivot_columns)
+        rank += step[-1].shape[0]
+        later = cols[len(own):]
+        steps.append((plan.col_of_rank[own], step[0], step[1], plan.col_of_rank[later], step[2], step[3]))
+        _pass_on(gen, later, tol, plan, pending)
+    pivots = [int(st[0][j]) for st in steps for j in st[5]] if pivot_columns else []
     return SparseFactor(rank=rank, shape=(m, n), tol=tol, steps=[st[:5] for st in steps], pivots=pivots)
 
 
-def _step(cols_g: np.ndarray, later: np.ndarray, kept: tuple, r: int) -> tuple:
-    """One elimination step with ``r`` pivots: (columns, solve, pivot rows on later columns, later
-    columns, free basis, pivot positions, kept data)."""
-    w = len(cols_g)
-    kind, a, b, top, _ = kept
-    if kind == "svd":
-        s, vt = a, b
-        solve, free = vt[:r].T / s[:r], vt[r:].T.copy()
-        piv = np.zeros(0, int)
+def _assemble(plan: _Plan, p: int, own: np.ndarray, parts: list[tuple[np.ndarray, np.ndarray]],
+              slot: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The dense front of step ``p`` (Fortran order) and its columns (ranks, the step's own first), or None."""
+    lo, hi = plan.bounds[p], plan.bounds[p + 1]
+    if hi == lo and not parts:
+        return None
+    a, b = plan.indptr[lo], plan.indptr[hi]
+    orig = plan.ranks[a:b]
+    cols = np.unique(np.concatenate([own, orig] + [c for c, _ in parts]))     # ranks: own ones first
+    slot[cols] = np.arange(len(cols))
+    nrows = (hi - lo) + sum(d.shape[0] for _, d in parts)
+    F = np.zeros((nrows, len(cols)), order="F")
+    F[np.repeat(np.arange(hi - lo), np.diff(plan.indptr[lo:hi + 1])), slot[orig]] = plan.data[a:b]
+    r0 = hi - lo
+    for cc, d in parts:
+        F[r0:r0 + d.shape[0], slot[cc]] = d
+        r0 += d.shape[0]
+    return F, cols
+
+
+_COMPRESS = 1.5
+"""Rows left over by a step are compressed to a triangle when they exceed this many times their columns."""
+
+
+def _reduce(F: np.ndarray, w: int, tol: float, pivot_columns: bool) -> tuple[tuple, np.ndarray]:
+    """Reduce the front ``F`` on its first ``w`` columns and split them into pivots and free directions.
+
+    A Householder QR of the first ``w`` columns (``geqrf``), applied to the rest
+    (``ormqr``), leaves a ``w``-row triangle; its block on the step's columns
+    is split by an SVD or a pivoted QR (``geqp3``).  Returns the step ``(solve, X,
+    free, pivot positions, pivot values)`` (see :class:`SparseFactor`) and the
+    rows left for the later columns (compressed to a triangle when there are
+    more than ``_COMPRESS`` times as many as columns).
+    """
+    from scipy.linalg.lapack import dgeqp3, dgeqrf, dormqr
+
+    nrows = F.shape[0]
+    if nrows > w:
+        qr, tau, _, _ = dgeqrf(F[:, :w])
+        C = F[:, w:]
+        if C.shape[1]:
+            C = dormqr("L", "T", qr, tau, C, max(1, 64 * C.shape[1]), overwrite_c=1)[0]
+        Bg, rest, tail = np.triu(qr[:w]), C[:w], C[w:]
     else:
-        Rp, perm = a, b
-        R11inv = np.linalg.inv(np.triu(Rp[:r, :r])) if r else np.zeros((0, 0))
-        solve = np.zeros((w, r))
-        solve[perm[:r]] = R11inv                                  # x_g = solve @ (-X x_later) + free z
-        free = np.zeros((w, w - r))
-        free[perm[r:], np.arange(w - r)] = 1.0
-        if r:
-            free[perm[:r]] = -R11inv @ Rp[:r, r:w]
-        piv = perm[:r]
-    return (cols_g, solve, top[:r], later, free, piv, kept, r)
+        Bg, rest, tail = F[:, :w], F[:, w:], F[:0, w:]
+    kw = Bg.shape[0]
+    if pivot_columns:
+        qp, jpvt, tau2, _, _ = dgeqp3(np.asfortranarray(Bg))
+        perm = jpvt - 1
+        Rp = np.triu(qp[:kw])
+        dg = np.abs(np.diag(Rp))
+        r = int(np.sum(dg > tol))
+        top = (dormqr("L", "T", qp[:, :min(kw, w)], tau2, np.asfortranarray(rest), max(1, 64 * rest.shape[1]))[0]
+               if rest.size else rest)
+        solve, free = _pivoted_solution(Rp, perm, r, w)
+        piv, vals = perm[:r], dg[:r]
+    else:
+        U, s, vt = np.linalg.svd(Bg, full_matrices=True)
+        r = int(np.sum(s > tol))
+        top = U.T @ rest
+        solve, free = vt[:r].T / s[:r], vt[r:].T.copy()
+        piv, vals = np.zeros(0, int), s[:r]
+    gen = np.vstack([top[r:], tail]) if tail.shape[0] else top[r:]
+    if gen.shape[0] > _COMPRESS * gen.shape[1] > 0:
+        gen = np.linalg.qr(gen, mode="r")
+    return (solve, top[:r].copy(), free, piv, vals), gen
+
+
+def _pivoted_solution(Rp: np.ndarray, perm: np.ndarray, r: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """From a column-pivoted triangle ``Rp`` with ``r`` pivots: ``solve`` and ``free`` with
+    ``x_g = solve @ (-X x_later) + free z`` (``free`` the null space of the block)."""
+    import scipy.linalg
+
+    solve = np.zeros((w, r))
+    free = np.zeros((w, w - r))
+    free[perm[r:], np.arange(w - r)] = 1.0
+    if r:
+        R11inv = scipy.linalg.solve_triangular(Rp[:r, :r], np.eye(r), check_finite=False)
+        solve[perm[:r]] = R11inv
+        free[perm[:r]] = -R11inv @ Rp[:r, r:w]
+    return solve, free
+
+
+def _pass_on(gen: np.ndarray, later: np.ndarray, tol: float, plan: _Plan,
+             pending: dict[int, list[tuple[np.ndarray, np.ndarray]]]) -> None:
+    """Hand the left-over rows ``gen`` (on the columns ``later``) to the step of their first column.
+
+    Rows of norm at most ``tol`` are dropped (they are below the tolerance), and so
+    are the columns on which no row is left."""
+    if not gen.size:
+        return
+    gen = gen[np.einsum("ij,ij->i", gen, gen) > tol * tol]
+    if not gen.shape[0]:
+        return
+    nonzero = np.any(gen != 0.0, axis=0)
+    if not nonzero.all():
+        later, gen = later[nonzero], gen[:, nonzero]
+    pending.setdefault(int(plan.pos_of_rank[later[0]]), []).append((later, gen))
 
 
 def sparse_numerical_rank(M: Any, rtol: float = DEFAULT_RTOL, groups: np.ndarray | None = None) -> int:
