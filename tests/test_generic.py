@@ -266,3 +266,21 @@ def test_issue_reproducers_through_the_command_line(tmp_path, data, generic, idl
     else:
         assert out["generic_method"].startswith("exact rank mod p at random realisations")
     assert out["rigid_subsystems"] == ([] if data is WEDGE else [["A", "C"]])
+
+
+@settings(max_examples=60)
+@given(st.integers(2, 6), st.integers(1, 4), st.data())
+def test_bulk_copies_equal_one_by_one(n, k, data):
+    # add_edges(u, v, c) is add_edge c times, stopping at the first rejection: same rank, same components
+    batches = data.draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1), st.integers(1, k + 1))
+                                 .filter(lambda e: e[0] != e[1]), max_size=2 * n))
+    bulk, single = PebbleGame(n, k), PebbleGame(n, k)
+    for a, b, c in batches:
+        got = bulk.add_edges(a, b, c)
+        want = 0
+        while want < c and single.add_edge(a, b):
+            want += 1
+        assert got == want
+    assert bulk.accepted == single.accepted == brute_force_rank(n, [(a, b) for a, b, c in batches
+                                                                   for _ in range(c)], k)
+    assert bulk.components() == single.components()

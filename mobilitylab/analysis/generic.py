@@ -293,25 +293,29 @@ class PebbleGame:
     # -- pebble moves -------------------------------------------------------
     def _find_pebble(self, x: int, locked: int) -> bool:
         """Bring one free pebble to ``x`` along a directed path (never taking ``locked``'s)."""
-        peb = self.pebbles
+        peb, out, rep, find = self.pebbles, self.out, self.rep, self.find
         seen = {x, locked}
         parent: dict[int, int] = {}
         stack = [x]
         while stack:
             y = stack.pop()
-            for z in list(self._heads(y)):
+            heads = out[y]
+            for i in range(len(heads)):
+                z = heads[i]
+                if rep[z] != z:
+                    z = heads[i] = find(z)         # bring the head up to date in place
                 if z in seen:
                     continue
                 seen.add(z)
                 parent[z] = y
                 if peb[z] > 0:
-                    # reverse the path x -> ... -> z
+                    # reverse the path x -> ... -> z (every head on it is up to date)
                     peb[z] -= 1
                     w = z
                     while w != x:
                         p = parent[w]
-                        self._remove_edge(p, w)
-                        self.out[w].append(p)
+                        out[p].remove(w)
+                        out[w].append(p)
                         w = p
                     peb[x] += 1
                     return True
@@ -320,24 +324,41 @@ class PebbleGame:
 
     def add_edge(self, u: int, v: int) -> bool:
         """Try to insert the edge ``u v``; True if accepted (independent)."""
+        return self.add_edges(u, v, 1) == 1
+
+    def add_edges(self, u: int, v: int, count: int) -> int:
+        """Insert up to ``count`` parallel copies of the edge ``u v``; returns how many were accepted.
+
+        The same as :meth:`add_edge` ``count`` times, stopping at the first rejection (a
+        rejected copy leaves every later copy dependent): gather ``k`` pebbles on ``u``
+        once, then one more pebble per copy (on ``v``, or on ``u`` if it lent one).
+
+        >>> game = PebbleGame(2, k=3)
+        >>> game.add_edges(0, 1, 2), game.add_edges(1, 0, 2), game.components()
+        (2, 1, [[0, 1]])
+        """
         u, v = self.find(u), self.find(v)
         if u == v:
-            return False
+            return 0
         k, peb = self.k, self.pebbles
-        while peb[u] < k:
-            if not self._find_pebble(u, v):
+        while peb[u] < k and self._find_pebble(u, v):
+            pass
+        done = 0
+        find_pebble = self._find_pebble
+        while done < count:
+            while peb[u] + peb[v] < k + 1:
+                if not ((peb[u] < k and find_pebble(u, v)) or find_pebble(v, u)):
+                    break
+            if peb[u] + peb[v] < k + 1:          # neither end can get another pebble: dependent
                 break
-        while peb[u] + peb[v] < k + 1:
-            if not self._find_pebble(v, u):
-                return False
-        if peb[u] == 0:  # pragma: no cover - impossible: u holds k >= 1 pebbles or v holds k + 1
-            u, v = v, u
-        peb[u] -= 1
-        self.out[u].append(v)
-        self.accepted += 1
-        if peb[u] + peb[v] == k:
+            x, y = (v, u) if peb[v] else (u, v)      # cover the copy with v's pebble while it has one
+            peb[x] -= 1
+            self.out[x].append(y)
+            done += 1
+        self.accepted += done
+        if done and peb[u] + peb[v] == k:
             self._detect_component(u, v)
-        return True
+        return done
 
     def _detect_component(self, u: int, v: int) -> None:
         peb = self.pebbles
@@ -1050,15 +1071,13 @@ def _count(mechanism: Mechanism) -> GenericResult:
     D = mechanism.D
     n = mechanism.n
     game = PebbleGame(n, D)
-    idx = mechanism.index
+    idx = {b: k for k, b in enumerate(mechanism.bodies)}
     total = 0
     for p in mechanism.pairs:
         c = max(p.constraints, 0)
         total += c
-        a, b = idx(p.a), idx(p.b)
-        for _ in range(c):
-            if not game.add_edge(a, b):
-                break       # the remaining copies of a rejected bar are dependent too
+        if c:
+            game.add_edges(idx[p.a], idx[p.b], c)   # stops at the first dependent copy
     rank = game.accepted
     comps = [[mechanism.bodies[v] for v in g] for g in game.components()]
     ground = mechanism.ground
