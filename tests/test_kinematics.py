@@ -212,3 +212,128 @@ def test_groups_inverse(motion):
     rng = np.random.default_rng(5)
     T = g.exp(rng.normal(size=g.D), 0.7)
     assert np.allclose(g.inverse(T) @ T, g.identity())
+
+
+# The series branches (tiny angles) against hand expansions, at tolerances far below the size of each term, and
+# the remaining small decisions of the module.
+
+EPS = 1e-9           # below _SMALL = 1e-8: the series branch of the exponentials
+
+
+def test_tiny_spatial_exponential_by_hand():
+    # w = (0, 0, eps), v = (1, 0, 0): R = rotation about z by eps, translation (sin eps / eps, (1 - cos eps) / eps, 0)
+    T = exp_twist([0, 0, EPS, 1, 0, 0])
+    assert np.allclose(T[:3, :3], [[1, -EPS, 0], [EPS, 1, 0], [0, 0, 1]], rtol=0, atol=1e-20)
+    assert np.allclose(T[:3, 3], [1, EPS / 2, 0], rtol=0, atol=1e-20)
+    # v along x, w along y: the W^2 v / 6 term is -eps^2 / 6 in x (checked at 1e-3 of its size)
+    T = exp_twist([0, 1e-8 * 0.5, 0, 1, 0, 0], 1.0)
+    a = 0.5e-8
+    assert abs(T[0, 3] - (1 - a * a / 6)) < 1e-20 and abs(T[2, 3] - (-a / 2)) < 1e-22
+    assert exp_twist([0, 0, 0, 1, 2, 3], 0.5)[:3, 3].tolist() == [0.5, 1.0, 1.5]
+
+
+def test_tiny_rotation_vector_and_log_by_hand():
+    for angle in (9e-5, 1e-6):                                   # the series branch (angle < 1e-4)
+        v = rotation_vector(rotation([0, 0, 1], angle))
+        assert abs(v[2] - angle) < 1e-12 * angle and np.allclose(v[:2], 0, atol=1e-30)
+    # the W^2 term of the inverse is coef a^2 |v| ~ 2e-8 here; the angle from the trace is good to ~1e-12 / a
+    S = np.array([0.0, 0.0, 9e-5, 30.0, -20.0, 10.0])
+    assert np.allclose(log_pose(exp_twist(S)), S, rtol=0, atol=2e-11)
+    S = np.array([0.0, 0.0, 0.0, 3.0, -2.0, 1.0])                 # a pure translation
+    assert np.allclose(log_pose(exp_twist(S)), S, rtol=0, atol=1e-15)
+
+
+def test_tiny_planar_exponential_and_log_by_hand():
+    T = exp_twist_planar([EPS, 1.0, 0.0])
+    assert np.allclose(T, [[1, -EPS, 1], [EPS, 1, EPS / 2], [0, 0, 1]], rtol=0, atol=1e-20)
+    T = exp_twist_planar([EPS, 0.0, 1.0])
+    assert np.allclose(T[:2, 2], [-EPS / 2, 1], rtol=0, atol=1e-20)
+    for a in (9e-5, -9e-5):                                      # the series branch of the log (|a| < 1e-4)
+        S = np.array([a, 40.0, -30.0])
+        assert np.allclose(log_pose_planar(exp_twist_planar(S)), S, rtol=0, atol=2e-11)
+    assert log_pose_planar(exp_twist_planar([0.0, 2.0, -1.0])).tolist() == [0.0, 2.0, -1.0]
+
+
+def test_tiny_spherical_exponential_by_hand():
+    R = exp_twist_spherical([0, 0, EPS])
+    assert np.allclose(R, [[1, -EPS, 0], [EPS, 1, 0], [0, 0, 1]], rtol=0, atol=1e-20)
+    assert np.allclose(exp_twist_spherical([0, 0, 2.0], 0.25), rotation([0, 0, 1], 0.5))
+    with pytest.raises(MechanismError, match=r"^exp_twist_spherical: a spherical twist has 3 coordinates, got "
+                                             r"shape \(2,\)$"):
+        exp_twist_spherical([1, 0])
+
+
+@pytest.mark.parametrize("axis", [(1, 2, 3), (1, -2, -3), (-3, 1, 0.5), (0, 0, -1)])
+def test_rotation_vector_near_a_half_turn_keeps_the_sense(axis):
+    u = np.asarray(axis, float) / np.linalg.norm(axis)
+    for angle in (np.pi - 1e-6, np.pi - 5e-5):
+        v = rotation_vector(rotation(axis, angle))
+        assert np.allclose(v, angle * u, atol=1e-9), (axis, angle, v)
+
+
+def test_shape_errors_and_inverse_poses():
+    with pytest.raises(MechanismError, match=r"^exp_twist: a spatial twist has 6 coordinates, got shape \(3,\)$"):
+        exp_twist([1, 0, 0])
+    with pytest.raises(MechanismError, match=r"^exp_twist_planar: a planar twist has 3 coordinates, got shape "
+                                             r"\(6,\)$"):
+        exp_twist_planar([1, 0, 0, 0, 0, 0])
+    T = exp_twist_planar([np.pi / 2, 0, 0])
+    T[:2, 2] = [1.0, 2.0]                                          # turn a quarter, then shift by (1, 2)
+    assert np.allclose(inverse_pose(T), [[0, 1, -2], [-1, 0, 1], [0, 0, 1]])
+    R = rotation([0, 0, 1], 0.3)
+    assert np.allclose(group("spherical").inverse(R), R.T) and group("spherical").identity().shape == (3, 3)
+    assert [(g.D, g.size) for g in (group("spatial"), group("planar"), group("spherical"))] == [(6, 4), (3, 3), (3, 3)]
+    with pytest.raises(MechanismError, match=r"^unknown motion 'x' \(choose from spatial, planar, spherical\)$"):
+        group("x")
+
+
+def test_adjoints_and_brackets_by_hand():
+    T = exp_twist([0, 0, 0, 1.0, 2.0, 3.0])                        # a pure shift by t = (1, 2, 3)
+    # a rotation about z through the origin, shifted: the axis through t, v = t x z = (2, -1, 0)
+    assert np.allclose(adjoint(T) @ [0, 0, 1, 0, 0, 0], [0, 0, 1, 2, -1, 0])
+    assert np.allclose(adjoint_planar(exp_twist_planar([0, 1.0, 2.0])) @ [1, 0, 0], [1, 2, -1])
+    Tp = exp_twist_planar([np.pi / 2, 0, 0])
+    assert np.allclose(adjoint_planar(Tp) @ [0, 1, 0], [0, 0, 1])
+    assert bracket_planar([1, 0, 0], [0, 1, 0]).tolist() == [0, 0, 1]
+    assert bracket_planar([1, 0, 0], [0, 0, 1]).tolist() == [0, -1, 0]
+    assert bracket_planar([2, 1, 3], [5, 7, 11]).tolist() == [0, 5 * 3 - 2 * 11, 2 * 7 - 5 * 1]
+    assert bracket([0, 0, 1, 0, 0, 0], [0, 0, 0, 1, 0, 0]).tolist() == [0, 0, 0, 0, 1, 0]
+    assert bracket([1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0]).tolist() == [0, 0, 1, 0, 0, 0]
+    assert bracket([0, 0, 0, 1, 0, 0], [0, 0, 1, 0, 0, 0]).tolist() == [0, 0, 0, 0, -1, 0]
+    assert GROUPS["spherical"].bracket([1, 0, 0], [0, 1, 0]).tolist() == [0, 0, 1]
+    assert np.allclose(GROUPS["spherical"].adjoint(rotation([0, 0, 1], 0.2)), rotation([0, 0, 1], 0.2))
+
+
+def test_points_and_directions_by_hand():
+    from mobilitylab.core.kinematics import transform_direction
+
+    T = exp_twist([0, 0, np.pi / 2, 0, 0, 0])                    # a quarter turn about z
+    T[:3, 3] = [1.0, 0.0, 0.0]
+    assert np.allclose(transform_point(T, [1, 0, 0]), [1, 1, 0])
+    assert np.allclose(transform_direction(T, [1, 0, 0]), [0, 1, 0])
+    Tp = exp_twist_planar([np.pi / 2, 0, 0])
+    Tp[:2, 2] = [0.0, 5.0]
+    assert np.allclose(transform_point(Tp, [1, 0], "planar"), [0, 6])
+    assert np.allclose(transform_direction(Tp, [1, 0], "planar"), [0, 1])
+    R = rotation([0, 0, 1], np.pi / 2)
+    assert np.allclose(transform_point(R, [2, 0, 0], "spherical"), [0, 2, 0])
+    assert np.allclose(transform_point(R, [2, 0, 0], "spherical", center=[1, 0, 0]), [1, 1, 0])
+    assert np.allclose(transform_direction(R, [1, 0, 0], "spherical"), [0, 1, 0])
+
+
+def test_products_of_exponentials_by_hand():
+    S = [[0, 0, 1, 0, 0, 0], [0, 0, 0, 1, 0, 0]]                  # turn about z, then slide along x
+    T = product_of_exponentials(S, [np.pi / 2, 2.0])
+    assert np.allclose(transform_point(T, [0, 0, 0]), [0, 2, 0])  # the slide is turned with the first body
+    T = product_of_exponentials(S[::-1], [2.0, np.pi / 2])
+    assert np.allclose(transform_point(T, [0, 0, 0]), [2, 0, 0])
+    assert np.allclose(product_of_exponentials([], [], "planar"), np.eye(3))
+    R = product_of_exponentials([[0, 0, 1], [0, 0, 1]], [0.2, 0.3], motion="spherical")
+    assert np.allclose(R, rotation([0, 0, 1], 0.5))
+    assert np.allclose(product_of_exponentials([[0, 0, 1]], np.array([[0.4]]), "spherical"), rotation([0, 0, 1], 0.4))
+    with pytest.raises(MechanismError, match="^pose_from_twists: give motion='planar' or 'spherical' for "
+                                             "3-coordinate twists$"):
+        pose_from_twists([], [])
+    with pytest.raises(MechanismError, match="give motion"):
+        pose_from_twists([[0, 0, 1, 0, 0, 0], [1, 0, 0]], [0.1, 0.2])
+    assert np.allclose(pose_from_twists([[0, 0, 1]], [0.3], motion="spherical"), rotation([0, 0, 1], 0.3))

@@ -228,3 +228,130 @@ def test_bad_input():
     with pytest.raises(MechanismError, match="at least one line"):
         linear_complex([])
     assert isinstance(screw_axis_from_twist(np.ones(6)), ScrewAxis)
+
+
+# Literal values, both sides of each tolerance, and the readable-output conventions (no negative zeros, a positive
+# largest component).
+
+def _no_negative_zero(x):
+    x = np.asarray(x, float)
+    return not np.any((x == 0) & np.signbit(x))
+
+
+def test_exact_coordinates_without_negative_zeros():
+    line = plucker_from_point_direction([0, 1, 0], [2, 0, 0])
+    assert line.tolist() == [1, 0, 0, 0, 0, -1] and _no_negative_zero(line)
+    p, n = point_direction_from_plucker([0, 0, 2, 0, -2, 0])
+    assert p.tolist() == [1, 0, 0] and n.tolist() == [0, 0, 1] and _no_negative_zero(p) and _no_negative_zero(n)
+    s = screw_axis_from_twist([0, 0, 2, 0, -2, 1])
+    assert (s.point.tolist(), s.direction.tolist(), s.pitch, s.magnitude) == ([1, 0, 0], [0, 0, 1], 0.5, 2.0)
+    assert _no_negative_zero(s.point) and _no_negative_zero(s.direction)
+    u, p = complex_axis([0, 0, 1], [0, -1, 0.5])
+    assert u.tolist() == [1, 0, 0] and p == 0.5 and _no_negative_zero(u)
+    assert wrench_from_line([0, 0, 1], [1, 0, 0], magnitude=3).tolist() == [3, 0, 0, 0, 3, 0]
+    assert twist_from_line([0, 0, 0], [0, 0, 1], pitch=2.0, speed=3).tolist() == [0, 0, 3, 0, 0, 6]
+    assert twist_from_line([1, 0, 0], [0, 0, 2], pitch=np.inf, speed=2).tolist() == [0, 0, 0, 0, 0, 2]
+    assert reciprocal_product([1, 0, 0, 0, 0, 0], [0, 0, 0, 2, 0, 0]) == 2.0
+    assert reciprocal_product([0, 0, 0, 0, 3, 0], [0, 5, 0, 0, 0, 0]) == 15.0
+
+
+@pytest.mark.parametrize("moment, line", [(1e-10, True), (1e-8, False)])
+def test_plucker_condition_tolerance_on_both_sides(moment, line):
+    # direction (0, 0, 1), moment (1, 0, moment): direction . moment = moment, allowed 1e-9 * 1 * max(|m|, 1)
+    s = [0, 0, 1, 1, 0, moment]
+    if line:
+        p, n = point_direction_from_plucker(s)
+        assert np.allclose(p, [0, 1, 0]) and n.tolist() == [0, 0, 1]
+    else:
+        with pytest.raises(MechanismError, match=r"^not a line: direction \. moment = 1e-08 must be 0"):
+            point_direction_from_plucker(s)
+    # scaled: a moment of size 1e4 allows 1e4 times more
+    s = [0, 0, 1, 1e4, 0, moment * 1e4]
+    if line:
+        point_direction_from_plucker(s)
+    else:
+        with pytest.raises(MechanismError, match="Plücker condition"):
+            point_direction_from_plucker(s)
+    with pytest.raises(MechanismError, match="^a line needs a non-zero direction part$"):
+        point_direction_from_plucker([0, 0, 0, 1, 0, 0])
+
+
+@pytest.mark.parametrize("w, translation", [(4e-12, True), (6e-12, False)])   # |v| = 5: the cut-off is 5e-12
+def test_translation_tolerance_on_both_sides(w, translation):
+    s = screw_axis_from_twist([0, 0, w, 0, 3, 4])
+    if translation:
+        assert (s.point.tolist(), s.direction.tolist(), s.pitch, s.magnitude) == ([0, 0, 0], [0, 0.6, 0.8], np.inf, 5)
+    else:
+        assert s.direction.tolist() == [0, 0, 1] and s.magnitude == w
+        assert np.isclose(s.pitch, 4 / w) and np.allclose(s.point, [-3 / w, 0, 0])    # w x v / w^2
+    assert screw_axis_from_twist([0, 0, w, 0, 3, 4], atol=1e-15).pitch != np.inf
+
+
+def test_screw_axis_twist_back_for_a_translation():
+    s = ScrewAxis(np.zeros(3), np.array([0, 0.6, 0.8]), np.inf, 5.0)
+    assert s.twist().tolist() == [0, 0, 0, 0, 3, 4]
+
+
+def test_lines_matrix_forms():
+    from mobilitylab.core.screws import lines_matrix
+
+    L = lines_matrix([{"point": [0, 1, 0], "direction": [2, 0, 0]}, ([0, 1, 0], [2, 0, 0]),
+                      [1, 0, 0, 0, 0, -1], np.array([1, 0, 0, 0, 0, -1.0])])
+    assert L.tolist() == [[1, 0, 0, 0, 0, -1]] * 4
+    with pytest.raises(MechanismError, match=r"^lines\[0\] must be 6 finite numbers"):
+        lines_matrix([[1, 2, 3]])
+
+
+def test_linear_complex_by_hand():
+    # five lines through the origin along five directions in the xy plane and z: rotations about the origin only
+    lc = linear_complex([([0, 0, 0], [1, 0, 0]), ([0, 0, 0], [0, 1, 0]), ([0, 0, 0], [0, 0, 1]),
+                         ([0, 0, 0], [1, 1, 0]), ([0, 0, 0], [0, 1, 1])])
+    assert (lc.rank, lc.defect, lc.freedom) == (3, 2, 3)
+    assert np.allclose(lc.solutions[:, 3:], 0, atol=1e-12)             # no translation part: v = 0 at the origin
+    assert np.allclose(lc.solutions @ lc.solutions.T, np.eye(3))       # an orthonormal basis of the rotations
+    for row in lc.solutions:                                    # the largest component of each row is positive
+        assert row[np.argmax(np.abs(row))] > 0
+    with pytest.raises(MechanismError, match=r"^the lines belong to a 3-parameter family of complexes \(f = 3\); "
+                                             r"\(a; b\) is not unique$"):
+        lc.a
+    with pytest.raises(MechanismError, match="not unique"):
+        lc.b
+    assert lc.coefficients.tolist()[0] == [0, 0, 0, 1, 0, 0]     # row (w_i, v_i) = (moment, direction)
+    assert lc.singular_values.shape == (5,)
+
+
+def test_linear_complex_of_five_lines_meeting_the_z_axis_is_the_z_rotation():
+    # every line meets the z axis (or is parallel to it): the unique complex is the rotation about z
+    lines = [([0, 0, 0], [1, 0, 0]), ([0, 0, 1], [0, 1, 0]), ([0, 0, 2], [1, 1, 0]), ([1, 0, 0], [0, 0, 1]),
+             ([0, 0, 3], [1, 2, 0.5])]
+    lc = linear_complex(lines)
+    assert lc.freedom == 1
+    assert np.allclose(lc.solutions[0], [0, 0, 1, 0, 0, 0], atol=1e-12)       # sign: largest component positive
+    assert np.allclose(lc.a, [0, 0, 1], atol=1e-12) and np.allclose(lc.b, 0, atol=1e-12)
+    far = [([100 * r[0], 100 * r[1], 100 * r[2]], d) for r, d in lines]        # the length scale follows the lines
+    assert linear_complex(far).freedom == 1
+    assert linear_complex(lines, length=1.0).freedom == 1
+    moved = [([r[0] + 5, r[1], r[2]], d) for r, d in lines]                   # the same lines about x = 5
+    ax = linear_complex(moved).screw_axis()
+    assert np.allclose(ax.point, [5, 0, 0]) and np.isclose(ax.pitch, 0, atol=1e-12)
+
+
+def test_linear_complex_rank_tolerance_is_relative():
+    rng = np.random.default_rng(11)
+    base = [(rng.normal(size=3), rng.normal(size=3)) for _ in range(4)]
+    r5, d5 = rng.normal(size=3), rng.normal(size=3)
+    # a fifth line: the fourth moved by delta, so the lines are dependent up to about delta
+    for delta, rank in ((1e-12, 4), (1e-6, 5)):
+        lines = base + [(base[3][0] + delta * r5, base[3][1] + delta * d5)]
+        assert linear_complex(lines).rank == rank, delta
+    lines = base + [(base[3][0] + 1e-12 * r5, base[3][1] + 1e-12 * d5)]
+    assert linear_complex(lines, rtol=1e-15).rank == 5                 # a tighter rtol tells them apart
+
+
+def test_helix_of_a_translation_is_a_segment():
+    ax = ScrewAxis(np.zeros(3), np.array([0, 0.6, 0.8]), np.inf, 5.0)
+    pts = helix_points(ax, [1, 0, 0], angle=2.0, samples=3)
+    assert np.allclose(pts, [[1, 0, 0], [1, 0.6, 0.8], [1, 1.2, 1.6]])
+    ax = ScrewAxis(np.array([1.0, 0, 0]), np.array([0, 0, 1.0]), 0.5, 1.0)
+    pts = helix_points(ax, [2, 0, 3], angle=np.pi / 2, samples=2)
+    assert np.allclose(pts, [[2, 0, 3], [1, 1, 3 + 0.25 * np.pi]])     # a quarter turn about x = 1, up pi / 4
