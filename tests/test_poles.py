@@ -135,3 +135,156 @@ def test_draw_poles():
                                ("c", "d", (2.6, 1.0)), ("d", "f", (3, 0))]], motion="planar"),
                    pairs=[("f", "b")], mechanism_drawing=False)
     plt.close("all")
+
+
+# Literal poles, the sign and tolerance conventions, every error, and the branches of the construction.
+
+def _h(p):
+    return np.round(np.asarray(p.h if hasattr(p, "h") else p, float), 12).tolist()
+
+
+def test_pole_of_twist_and_normalise_by_hand():
+    from mobilitylab.analysis.poles import _normalise
+
+    assert pole_of_twist([2.0, 2.0, -4.0]).tolist() == [2, 1, 1]
+    assert pole_of_twist([-2.0, -2.0, 4.0]).tolist() == [2, 1, 1]            # the same point for the reverse turn
+    assert pole_of_twist([0.0, 3.0, 4.0]).tolist() == [-0.8, 0.6, 0]         # translation: unit direction
+    with pytest.raises(MechanismError, match="^the zero twist has no pole$"):
+        pole_of_twist([0, 0, 0])
+    assert _normalise([0, 0, -2]).tolist() == [0, 0, 1]
+    assert _normalise([-3, 4, 0]).tolist() == [0.6, -0.8, 0]                 # at infinity: first coordinate > 0
+    assert _normalise([0, -4, 0]).tolist() == [0, 1, 0]
+    assert _normalise([3, 0, -4]).tolist() == [-0.6, 0, 0.8]                 # finite: w > 0
+    with pytest.raises(MechanismError, match="^zero homogeneous vector$"):
+        _normalise([0, 0, 0])
+
+
+def test_pole_properties():
+    from mobilitylab.analysis.poles import Pole
+
+    finite = Pole(("a", "b"), np.array([4.0, 2.0, 2.0]), "joint")
+    assert not finite.at_infinity and finite.xy.tolist() == [2, 1]
+    far = Pole(("a", "b"), np.array([3.0, 4.0, 1e-13]), "twist")          # w below 1e-12 * |(x, y)| = 5e-12
+    assert far.at_infinity and far.direction.tolist() == [0.6, 0.8]
+    with pytest.raises(MechanismError, match=r"^pole P\(a,b\) is at infinity \(direction \[0.6, 0.8\]\)$"):
+        far.xy
+    near = Pole(("a", "b"), np.array([3.0, 4.0, 1e-11]), "twist")
+    assert not near.at_infinity
+    small = Pole(("a", "b"), np.array([0.0, 0.0, 0.5e-12]), "twist")     # the cut-off is at least 1e-12
+    assert small.at_infinity
+    assert not Pole(("a", "b"), np.array([0.0, 0.0, 2e-12]), "twist").at_infinity
+
+
+def test_coincident_poles_give_the_third():
+    # f-a and a-b pinned at the same point (0, 0), then the four-bar f, b, c, d: P(f, b) is that point too
+    m = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(0, 0)),
+                   Joint("R", ("b", "c"), point=(0.4, 0.8)), Joint("R", ("c", "d"), point=(2.1, 1.3)),
+                   Joint("R", ("d", "f"), point=(2.5, 0))], motion="planar")
+    p = instant_centres(m).pole("f", "b")
+    assert p.source == "coincident" and _h(p) == [0, 0, 1] and p.via == ((("f", "a"), ("a", "b")),)
+
+
+def test_the_construction_records_how_and_in_which_order():
+    m = build("planar four-bar")
+    r = instant_centres(m)
+    assert r.order[:4] == [("frame", "crank"), ("crank", "coupler"), ("coupler", "rocker"), ("rocker", "frame")]
+    assert sorted(r.order[4:]) == [("crank", "rocker"), ("frame", "coupler")]
+    p = r.pole("frame", "coupler")
+    assert p.source == "three-centre" and p.joint is None
+    assert sorted(p.via) == sorted(((("frame", "crank"), ("crank", "coupler")),
+                                    (("frame", "rocker"), ("rocker", "coupler"))))
+    # P(frame, coupler) by hand: the crank line through (0, 0), (0.4, 0.8) meets the rocker line through
+    # (2.5, 0), (2.1, 1.3) at t (0.4, 0.8) = (2.5, 0) + s (-0.4, 1.3): t = 1.625 s, 0.65 s = 2.5 - 0.4 s
+    t = 1.625 * 2.5 / 1.05
+    assert np.allclose(p.xy, [0.4 * t, 0.8 * t])
+    assert r.scale == pytest.approx(m.length_scale())
+    j = r.pole("frame", "crank")
+    assert j.source == "joint" and j.joint == "joint 'A' (#1)" and _h(j) == [0, 0, 1]
+    with pytest.raises(MechanismError, match="^a pole needs two different bodies$"):
+        r.pole("crank", "crank")
+    with pytest.raises(MechanismError, match="^'nobody' is not a body of this mechanism$"):
+        r.pole("nobody", "crank")
+
+
+def test_collinear_and_its_tolerance():
+    r = instant_centres(build("planar four-bar"))
+    assert r.collinear("frame", "crank", "coupler")
+    assert r.collinear("frame", "crank", "coupler", tol=0.0) is (abs(r._det("frame", "crank", "coupler")) == 0)
+    m = Mechanism([Joint("R", (f"b{i}", f"b{(i + 1) % 5}"), point=p) for i, p in
+                   enumerate([(0, 0), (0.3, 1), (1.5, 1.6), (2.6, 1.0), (3, 0)])], motion="planar")
+    five = instant_centres(m)
+    with pytest.raises(MechanismError, match=r"^not all of P\(b0,b2\), P\(b2,b4\), P\(b0,b4\) are known$"):
+        five.collinear("b0", "b2", "b4")
+    assert not r.collinear("frame", "crank", "rocker", tol=-1.0)
+
+
+def test_a_moved_truss_reports_its_violations_with_the_determinant():
+    r = instant_centres(shaky_truss(offset=0.3))
+    assert r.violations and all(abs(det) > 1e-9 for *_, det in r.violations)
+    for i, j, k, det in r.violations:
+        assert det == pytest.approx(r._det(i, j, k)) and not r.collinear(i, j, k)
+    assert instant_centres(shaky_truss(offset=0.3), tol=1.0).violations == []   # every determinant is below 1
+
+
+def test_joint_poles_of_each_kind():
+    m = Mechanism([Joint("R", ("f", "a"), point=(1, 2), name="A"), Joint("slot", ("a", "b"), point=(2, 2), axis=(1, 0)),
+                   Joint("P", ("b", "c"), axis=(0, 2)), Joint("twists", ("c", "f"), twists=[[2, 2, -4]])],
+                  motion="planar")
+    poles = joint_poles(m)
+    assert set(poles) == {frozenset(("f", "a")), frozenset(("b", "c")), frozenset(("c", "f"))}   # no slot pole
+    assert _h(poles[frozenset(("f", "a"))]) == [1, 2, 1] and poles[frozenset(("f", "a"))].joint == "joint 'A' (#1)"
+    assert poles[frozenset(("b", "c"))].source == "prismatic" and _h(poles[frozenset(("b", "c"))]) == [-1, 0, 0]
+    assert poles[frozenset(("c", "f"))].source == "twist" and _h(poles[frozenset(("c", "f"))]) == [2, 1, 1]
+    bare = Mechanism([Joint("R", ("f", "a"))], motion="planar")
+    assert joint_poles(bare) == {}
+    with pytest.raises(MechanismError, match="^instant centres need a planar mechanism, this one is spatial$"):
+        joint_poles(Mechanism([Joint("S", ("a", "b"))]))
+
+
+def test_velocity_poles_of_bodies_that_move_as_one():
+    # a rigid triangle a, b, c pinned to the frame at the origin: all of it turns about (0, 0)
+    m = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0)),
+                   Joint("R", ("b", "c"), point=(1, 1)), Joint("R", ("c", "a"), point=(0, 1))], motion="planar")
+    v = velocity_poles(m)
+    assert v[frozenset(("a", "b"))] is None and v[frozenset(("b", "c"))] is None
+    for body in "abc":
+        assert np.allclose(v[frozenset(("f", body))], [0, 0, 1], atol=1e-9)
+    with pytest.raises(MechanismError, match="^motion must be between 0 and 0, got 1$"):
+        velocity_poles(m, motion=1)
+    with pytest.raises(MechanismError, match="^motion must be between 0 and 0, got -1$"):
+        velocity_poles(m, motion=-1)
+    with pytest.raises(MechanismError, match="^the mechanism cannot move at first order: it has no poles$"):
+        velocity_poles(shaky_truss(offset=0.3))
+    with pytest.raises(MechanismError, match="^instant centres need a planar mechanism, this one is spatial$"):
+        velocity_poles(build("Bennett linkage"))
+
+
+def test_velocity_poles_of_a_two_freedom_chain_follow_the_motion():
+    # five-bar: each basis motion has its own poles, and each is a point of zero relative velocity
+    m = Mechanism([Joint("R", (f"b{i}", f"b{(i + 1) % 5}"), point=p) for i, p in
+                   enumerate([(0, 0), (0.3, 1), (1.5, 1.6), (2.6, 1.0), (3, 0)])], motion="planar")
+    from mobilitylab.analysis.instantaneous import instantaneous_mobility
+
+    r = instantaneous_mobility(m)
+    assert r.motions.shape[1] == 2
+    for k in (0, 1):
+        T = body_twists(m, r.motions[:, k])
+        v = velocity_poles(m, motion=k)
+        h = v[frozenset(("b0", "b2"))]
+        w, vx, vy = T["b2"] - T["b0"]
+        x, y, z = h
+        assert np.allclose([vx * z - w * y, vy * z + w * x], 0, atol=1e-9)
+    assert not same_point(velocity_poles(m, 0)[frozenset(("b0", "b2"))], velocity_poles(m, 1)[frozenset(("b0", "b2"))])
+
+
+def test_body_twists_check_the_rates():
+    m = build("planar four-bar")
+    with pytest.raises(MechanismError, match=r"^rates must have 4 entries, got \(3,\)$"):
+        body_twists(m, [1, 2, 3])
+    T = body_twists(m, [1.0, 0, 0, 0])                       # only the first pair joint turns (not a loop motion)
+    assert T["frame"].tolist() == [0, 0, 0] and np.allclose(T["crank"], [1, 0, 0])
+
+
+def test_pole_labels():
+    assert pole_label("1", "3") == "P13"
+    assert pole_label("1", "crank") == "P(1,crank)" and pole_label("crank", "1") == "P(crank,1)"

@@ -12,6 +12,7 @@ from mobilitylab.analysis.framework import (
     framework_from_mechanism,
     framework_mobility,
     maxwell_count,
+    rigidity_matrix,
     rod_forces,
 )
 from mobilitylab.analysis.grubler import grubler_of
@@ -165,3 +166,138 @@ def test_cli_json_finite(tmp_path):
     r = json.loads(out.stdout)
     assert (r["grubler"], r["instantaneous"], r["defect"], r["finite"]) == (0, 1, 1, 0)
     assert "shaky" in r["verdict"]
+
+
+# Maxwell's count with supports, the bracing, the rigidity matrix and rod forces by hand, every error message.
+
+def _collinear_pair():
+    """Two rods on one line, pinned to the frame at both ends: shaky, with one self-stress."""
+    return Mechanism([Joint("R", ("f", "r1"), name="A", point=(0, 0)), Joint("R", ("r1", "r2"), name="B", point=(1, 0)),
+                      Joint("R", ("r2", "f"), name="C", point=(2, 0))], motion="planar")
+
+
+def test_maxwell_count_by_hand():
+    assert maxwell_count(pins=4, bars=5, supports=3) == 0
+    assert maxwell_count(pins=4, bars=4, supports=3) == 1
+    assert maxwell_count(pins=4, bars=4, supports=4) == 0
+    assert maxwell_count(pins=4, bars=6) == -1
+    F = Framework(np.zeros((5, 2)), list("abcde"), [(0, 1)] * 3, ["x"] * 3)
+    assert maxwell_count(F) == 4 and maxwell_count(F, pins=100, bars=0) == 4     # the framework's counts win
+    with pytest.raises(MechanismError, match="^maxwell_count needs a framework, or pins and bars$"):
+        maxwell_count(pins=3)
+    with pytest.raises(MechanismError, match="needs a framework"):
+        maxwell_count(bars=3)
+
+
+def test_rigidity_matrix_and_collinear_self_stress_by_hand():
+    F = Framework(np.array([[0, 0], [2, 0], [4, 0.0]]), list("abc"), [(0, 1), (1, 2), (0, 2)], ["t"] * 3)
+    assert rigidity_matrix(F).tolist() == [[-2, 0, 2, 0, 0, 0], [0, 0, -2, 0, 2, 0], [-4, 0, 0, 0, 4, 0]]
+    r = framework_mobility(F)
+    assert (r.maxwell, r.rank, r.mechanisms, r.self_stresses) == (0, 2, 1, 1)
+    # equilibrium of the middle node: the two short bars carry equal forces, the long one the opposite
+    (s,) = r.stresses
+    assert np.allclose(s * np.sign(s[0]), [1, 1, -1])
+    F = Framework(np.array([[0, 0], [1, 0], [0, 1.0]]), list("abc"), [(0, 1), (1, 2), (0, 2)], ["t"] * 3)
+    r = framework_mobility(F)
+    assert (r.rank, r.mechanisms, r.self_stresses, r.stresses) == (3, 0, 0, [])
+
+
+def test_framework_rank_is_relative_to_the_size():
+    for scale in (1e-4, 1.0, 1e4):
+        F = Framework(scale * np.array([[0, 0], [1, 0], [2, 1e-7]]), list("abc"), [(0, 1), (1, 2), (0, 2)], ["t"] * 3)
+        assert framework_mobility(F).mechanisms == 0, scale                       # 1e-7 off the line: rigid
+        assert framework_mobility(F, rtol=1e-6).mechanisms == 1, scale            # ...unless rtol is loose
+        F = Framework(scale * np.array([[0, 0], [1, 0], [2, 1e-12]]), list("abc"), [(0, 1), (1, 2), (0, 2)],
+                      ["t"] * 3)
+        assert framework_mobility(F).mechanisms == 1, scale                       # 1e-12 off: shaky
+
+
+def test_framework_of_a_mechanism_by_hand():
+    fw = framework_from_mechanism(build("planar four-bar"))
+    assert fw.node_names == ["A", "B", "C", "D"]
+    assert fw.nodes.tolist() == [[0, 0], [0.4, 0.8], [2.1, 1.3], [2.5, 0]]
+    assert sorted(zip(fw.bar_bodies, fw.bars)) == [("coupler", (1, 2)), ("crank", (0, 1)), ("frame", (0, 3)),
+                                                   ("rocker", (2, 3))]
+    unnamed = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0)),
+                         Joint("R", ("b", "f"), point=(0, 1))], motion="planar")
+    assert framework_from_mechanism(unnamed).node_names == ["#1", "#2", "#3"]
+
+
+def test_bracing_of_a_body_with_four_and_five_pins():
+    from mobilitylab.analysis.framework import _bracing
+
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])
+    bars = _bracing(square)
+    assert len(bars) == 5 and len(set(map(frozenset, bars))) == 5
+    F = Framework(square, list("abcd"), bars, ["b"] * 5)
+    assert framework_mobility(F).mechanisms == 0                                   # braced rigidly
+    # the largest triangle of a thin kite is the one with the far corner
+    kite = np.array([[0, 0], [10, 0], [5, 0.1], [5, 3.0]])
+    assert set(map(frozenset, _bracing(kite)[:3])) == {frozenset((0, 1)), frozenset((1, 3)), frozenset((0, 3))}
+    five = np.array([[0, 0], [4, 0], [4, 3], [0, 3], [2, 1.0]])
+    bars = _bracing(five)
+    assert len(bars) == 7 and framework_mobility(Framework(five, list("abcde"), bars, ["b"] * 7)).mechanisms == 0
+    assert _bracing(np.array([[0, 0], [1, 0.0]])) == [(0, 1)]
+
+
+@pytest.mark.parametrize("offset, collinear", [(0.5e-9, True), (2e-9, False)])
+def test_collinear_pins_tolerance_is_relative(offset, collinear):
+    for size in (1.0, 1e3):
+        # a frame body with three pins: (0, 0), (size, 0) and one near the middle of that line
+        m = Mechanism([Joint("R", ("f", "a"), name="A", point=(0, 0)),
+                       Joint("R", ("a", "b"), name="B", point=(0.3 * size, size)),
+                       Joint("R", ("b", "f"), name="C", point=(size, 0)),
+                       Joint("R", ("f", "c"), name="D", point=(0.5 * size, offset * size)),
+                       Joint("R", ("c", "a"), name="E", point=(0.2 * size, 0.5 * size))], motion="planar")
+        if collinear:
+            with pytest.raises(MechanismError) as err:
+                framework_from_mechanism(m)
+            assert str(err.value) == ("body 'f': its 3 pins are collinear, so bars between them cannot brace it "
+                                      "(the truss would be flexible where the body is not)")
+        else:
+            assert len(framework_from_mechanism(m).bars) == 3 + 3 + 1 + 1        # f: 3, a: 3, b: 1, c: 1
+
+
+def test_framework_messages():
+    m = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("P", ("a", "b"), name="S", axis=(1, 0)),
+                   Joint("R", ("b", "f"), point=(1, 1))], motion="planar")
+    with pytest.raises(MechanismError, match="^joint 'S': a truss has only revolute pins with a 'point'$"):
+        framework_from_mechanism(m)
+    bare = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b")),
+                      Joint("R", ("b", "f"), point=(1, 0))], motion="planar")
+    with pytest.raises(MechanismError, match="^joint 2: a truss has only revolute pins with a 'point'$"):
+        framework_from_mechanism(bare)
+    dangling = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0)),
+                          Joint("R", ("b", "f"), point=(0, 1)), Joint("R", ("b", "tip"), point=(2, 2))],
+                         motion="planar")
+    with pytest.raises(MechanismError, match="^body 'tip' has 1 pin\\(s\\); a truss member needs at least 2$"):
+        framework_from_mechanism(dangling)
+    with pytest.raises(MechanismError, match="^a truss needs a planar mechanism, this one is spatial$"):
+        framework_from_mechanism(build("Bennett linkage"))
+
+
+def test_rod_forces_of_a_hand_made_self_stress():
+    """Both rods in tension T = 1: at A the frame pulls r1 towards -x, at B r1 pulls r2 towards -x, at C r2
+    pulls the frame towards -x; the wrench of pair (a, b) is the load on b (moments about the origin are 0)."""
+    m = _collinear_pair()
+    stress = {"joint 'A' (#1)": np.array([-1.0, 0, 0]), "joint 'B' (#2)": np.array([-1.0, 0, 0]),
+              "joint 'C' (#3)": np.array([-1.0, 0, 0])}
+    assert rod_forces(m, stress) == {"r1": 1.0, "r2": 1.0}
+    assert rod_forces(m, {k: -v for k, v in stress.items()}, rods=["r2"]) == {"r2": -1.0}       # compression
+    # the rank analysis finds this stress (up to its sign)
+    (s,) = instantaneous_mobility(m).self_stresses
+    forces = rod_forces(m, s)
+    assert np.allclose(np.abs(list(forces.values())), 1.0) and forces["r1"] == pytest.approx(forces["r2"])
+    ternary = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0)),
+                         Joint("R", ("b", "f"), point=(0, 1)), Joint("R", ("a", "c"), point=(1, 1)),
+                         Joint("R", ("c", "f"), point=(2, 2))], motion="planar")
+    with pytest.raises(MechanismError, match="^body 'a' is not a rod with two pins$"):
+        rod_forces(ternary, {}, rods=["a"])
+    assert set(rod_forces(ternary, {k: np.zeros(3) for k in ("joint #2", "joint #3", "joint #4", "joint #5")})) == {
+        "b", "c"}                                      # by default the rods: two pins, not the fixed body
+    # the rods of a shared pin at both ends cannot be read from a stress keyed by joint label
+    shared = Mechanism([Joint("R", ("f", "a", "b"), name="P", point=(0, 0)),
+                        Joint("R", ("a", "c", "d"), name="Q", point=(1, 0))], motion="planar")
+    with pytest.raises(MechanismError, match="^rod 'a': both pins are shared by three or more bodies, so the "
+                                             "self-stress \\(keyed by joint label\\) does not tell its pairs apart$"):
+        rod_forces(shared, {}, rods=["a"])
