@@ -222,6 +222,8 @@ def test_yaml_round_trip_of_a_large_mechanism():
     ("when: 2001-12-14\njoints: []\n", "m.yaml: malformed YAML at line 1, column 7"),
     ("joints: !!binary aGVsbG8=\n", "m.yaml: malformed YAML at line 1, column 9"),
     ("joints: !!set {a: null}\n", "m.yaml: malformed YAML at line 1, column 9"),
+    ("joints: !!omap [{a: 1}]\n", "m.yaml: malformed YAML at line 1, column 9"),
+    ("joints: !!pairs [{a: 1}]\n", "m.yaml: malformed YAML at line 1, column 9"),
 ])
 def test_yaml_messages(text, message):
     assert _error(text, "yaml") == message
@@ -323,3 +325,66 @@ def test_mechanism_to_dict_by_hand():
     assert dumps(unnamed, indent=None) == ('{"motion": "spatial", "ground": "a", "joints": [{"type": "S", '
                                            '"bodies": ["a", "b"], "point": [0.5, 2, 0]}]}')
     assert dumps(unnamed).startswith('{\n "motion": "spatial",\n "ground": "a",')
+
+
+def test_yaml_depth_counts_from_the_parent_after_a_sibling():
+    # top mapping 1, joints 2, the second joint 3, then 30 nested lists: 33, one too deep
+    text = "joints:\n  - {type: S, bodies: [a, b]}\n  - {type: S, bodies: " + "[" * 30 + "]" * 30 + "}\n"
+    assert _error(text, "yaml") == "m.yaml: nested more than 32 deep"
+    text = "joints:\n  - {type: S, bodies: [a, b]}\n  - {type: S, bodies: " + "[" * 29 + "]" * 29 + "}\n"
+    assert _error(text, "yaml") == "m.yaml: joint #2: field 'bodies' must be a list of body names (strings)"
+
+
+def test_read_errors_name_the_file_and_the_reason(tmp_path, monkeypatch):
+    import os
+
+    f = tmp_path / "m.json"
+    f.write_text('{"joints": [{"type": "S", "bodies": ["a", "b"]}]}')
+    with pytest.raises(MechanismFileError) as err:
+        load(f"{f}/inner.json")                                  # a path through a file
+    assert str(err.value) == f"{f}/inner.json: cannot read the file (Not a directory)"
+    with pytest.raises(MechanismFileError) as err:
+        load("bad\x00name.json")
+    assert str(err.value) == "bad\\x00name.json: cannot read the file (embedded null byte)"
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(os, "open", refuse)
+    with pytest.raises(MechanismFileError) as err:
+        load(f)
+    assert str(err.value) == f"{f}: cannot read the file (Permission denied)"
+    monkeypatch.undo()
+
+    def broken(*args, **kwargs):
+        raise OSError(5, "Input/output error")
+
+    monkeypatch.setattr(os, "read", broken)
+    with pytest.raises(MechanismFileError) as err:
+        load(f)
+    assert str(err.value) == f"{f}: cannot read the file (Input/output error)"
+    monkeypatch.undo()
+
+    import stat as _stat
+
+    real_fstat, calls = os.fstat, []
+
+    def swapped(fd):                                               # the file was replaced after the check:
+        calls.append(fd)                                           # the open descriptor is a FIFO
+        st = real_fstat(fd)
+        if len(calls) > 1:
+            return st
+        return os.stat_result((_stat.S_IFIFO | 0o644, *tuple(st)[1:]))
+
+    monkeypatch.setattr(os, "fstat", swapped)
+    with pytest.raises(MechanismFileError) as err:
+        load(f)
+    monkeypatch.undo()
+    assert str(err.value) == f"{f}: not a regular file"
+
+
+def test_large_files_are_read_in_chunks(tmp_path):
+    f = tmp_path / "big.json"
+    pad = "x" * (3 * 2 ** 20 + 17)                                 # three and a bit chunks of 1 MiB
+    f.write_text('{"description": "' + pad + '", "name": "big", "joints": [{"type": "S", "bodies": ["a", "b"]}]}')
+    assert load(f).name == "big"
