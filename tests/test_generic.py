@@ -284,3 +284,19 @@ def test_bulk_copies_equal_one_by_one(n, k, data):
     assert bulk.accepted == single.accepted == brute_force_rank(n, [(a, b) for a, b, c in batches
                                                                    for _ in range(c)], k)
     assert bulk.components() == single.components()
+
+
+@settings(max_examples=60)
+@given(st.integers(2, 6), st.integers(1, 3), st.data())
+def test_pebble_game_components_match_brute_force(n, k, data):
+    # two vertices lie in one rigid component exactly when one more edge between them is dependent
+    edges = data.draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1))
+                               .filter(lambda e: e[0] != e[1]), max_size=3 * k * n))
+    game = PebbleGame(n, k)
+    for a, b in edges:
+        game.add_edge(a, b)
+    rank = brute_force_rank(n, edges, k)
+    where = {v: i for i, c in enumerate(game.components()) for v in c}
+    for x, y in itertools.combinations(range(n), 2):
+        together = x in where and where.get(x) == where.get(y)
+        assert together == (brute_force_rank(n, edges + [(x, y)], k) == rank), (x, y)

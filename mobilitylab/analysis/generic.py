@@ -259,7 +259,7 @@ class PebbleGame:
         # are stored as they were when the edge was directed and mapped through find()
         self.out: list[list[int]] = [[] for _ in range(n)]
         self.rep = list(range(n))                             # union-find over contracted components
-        self.members: dict[int, list[int]] = {v: [v] for v in range(n)}
+        self.members: dict[int, list[int]] = {}               # contracted vertex -> its vertices
         self.accepted = 0
         self._expanded = True
 
@@ -344,6 +344,10 @@ class PebbleGame:
         while peb[u] < k and self._find_pebble(u, v):
             pass
         done = 0
+        if peb[u] == k and peb[v]:                 # v's own pebbles cover copies with no search
+            done = min(count, peb[v])
+            peb[v] -= done
+            self.out[v].extend([u] * done)
         find_pebble = self._find_pebble
         while done < count:
             while peb[u] + peb[v] < k + 1:
@@ -377,44 +381,70 @@ class PebbleGame:
 
     def _contract(self, vertices: set[int]) -> None:
         """Merge a tight, out-closed vertex set into one vertex with ``k`` free pebbles."""
-        r = max(vertices, key=lambda x: len(self.members[x]))
-        group = self.members[r]
+        members = self.members
+        r = max(vertices, key=lambda x: len(members.get(x, ())))
+        group = members.setdefault(r, [r])
         for x in vertices:
             self.out[x] = []                 # every out-edge of the set is internal
             if x != r:
-                group.extend(self.members.pop(x))
+                group.extend(members.pop(x, [x]))
                 self.pebbles[x] = 0
                 self.rep[x] = r
         self.pebbles[r] = self.k
         self._expanded = False
 
     def _expand(self) -> None:
-        """Add to each component the vertices without free pebbles whose edges all point into it.
+        """Complete every contracted component to its maximal tight set (done once, when asked for).
 
-        Such a vertex ``y`` makes the set larger and still tight (it brings no
-        pebble and no out-edge); repeat until nothing changes.  Done once, when
-        the components are asked for.
+        For each contracted vertex ``r``: gather ``k`` pebbles on ``r`` (always possible
+        for ``l = k``); then the maximal tight set ``T`` holding ``r`` has no other free
+        pebble and no out-edge, and it is exactly the set of vertices whose reach holds
+        no free pebble but ``r``'s (such a reach is closed with ``k`` pebbles, hence
+        tight).  ``T`` is connected, so it is grown from ``r`` through neighbours: a
+        neighbour ``w`` joins, with everything its search visited, when a search from
+        ``w`` that does not enter ``T`` finds no free pebble.
         """
         if self._expanded:
             return
-        reps = [v for v in range(self.n) if self.rep[v] == v]
-        tails: dict[int, list[int]] = {}
+        rep, peb = self.rep, self.pebbles
+        reps = [v for v in range(self.n) if rep[v] == v]
+        nbr: dict[int, set[int]] = {}
         for y in reps:
             for z in self._heads(y):
-                tails.setdefault(z, []).append(y)
-        queue = [r for r in reps if len(self.members[r]) > 1]
-        while queue:
-            r = self.find(queue.pop())
-            for y in tails.get(r, []):
-                y = self.find(y)
-                if y == r or self.pebbles[y] > 0:
+                nbr.setdefault(y, set()).add(z)
+                nbr.setdefault(z, set()).add(y)
+        for r in [v for v in reps if v in self.members]:
+            if rep[r] != r:
+                continue                              # already inside a completed component
+            while peb[r] < self.k and self._find_pebble(r, r):
+                pass
+            comp, free = {r}, set()
+            queue = list(nbr.get(r, ()))
+            while queue:
+                w = self.find(queue.pop())
+                if w in comp or w in free:
                     continue
-                if all(z == r for z in self._heads(y)):
-                    self._contract({r, y})
-                    r = self.find(r)
-                    queue.append(r)
-                    for z in list(tails.pop(y, [])):
-                        tails.setdefault(r, []).append(z)
+                seen, parent, stack, hit = {w}, {}, [w], None
+                while stack:
+                    y = stack.pop()
+                    if peb[y] or y in free:
+                        hit = y
+                        break
+                    for z in self._heads(y):
+                        if z not in comp and z not in seen:
+                            seen.add(z)
+                            parent[z] = y
+                            stack.append(z)
+                if hit is None:
+                    comp |= seen
+                    queue.extend(x for y in seen for x in nbr.get(y, ()))
+                else:
+                    while hit != w:
+                        free.add(hit)
+                        hit = parent[hit]
+                    free.add(w)
+            if len(comp) > 1:
+                self._contract(comp)
         self._expanded = True
 
     def components(self) -> list[list[int]]:
@@ -1073,11 +1103,26 @@ def _count(mechanism: Mechanism) -> GenericResult:
     game = PebbleGame(n, D)
     idx = {b: k for k, b in enumerate(mechanism.bodies)}
     total = 0
+    # bodies in breadth-first order, each joined to the earlier ones: a new body meets the rigid
+    # component grown so far (one contracted vertex), so the pebble searches stay short
+    adj: list[list[tuple[int, int]]] = [[] for _ in range(n)]
     for p in mechanism.pairs:
         c = max(p.constraints, 0)
         total += c
         if c:
-            game.add_edges(idx[p.a], idx[p.b], c)   # stops at the first dependent copy
+            a, b = idx[p.a], idx[p.b]
+            adj[a].append((b, c))
+            adj[b].append((a, c))
+    pos = [-1] * n
+    queue = [idx[mechanism.ground]]
+    pos[queue[0]] = 0
+    for a in queue:
+        for b, c in adj[a]:
+            if pos[b] < 0:
+                pos[b] = len(queue)
+                queue.append(b)
+            elif pos[b] < pos[a]:
+                game.add_edges(b, a, c)             # every pair once, from its later body
     rank = game.accepted
     comps = [[mechanism.bodies[v] for v in g] for g in game.components()]
     ground = mechanism.ground
