@@ -388,3 +388,70 @@ def test_large_files_are_read_in_chunks(tmp_path):
     pad = "x" * (3 * 2 ** 20 + 17)                                 # three and a bit chunks of 1 MiB
     f.write_text('{"description": "' + pad + '", "name": "big", "joints": [{"type": "S", "bodies": ["a", "b"]}]}')
     assert load(f).name == "big"
+
+
+def test_a_socket_is_not_a_regular_file(tmp_path):
+    import socket
+
+    path = tmp_path / "s.json"
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+        sock.bind(str(path))
+        with pytest.raises(MechanismFileError) as err:
+            load(path)
+    assert str(err.value) == f"{path}: not a regular file (not a regular file); give a mechanism file"
+
+
+def _stat_says(monkeypatch, **fields):
+    """os.stat reports the given fields (the file changed between the check and the read)."""
+    import os
+
+    real = os.stat
+
+    def stat(path, *args, **kwargs):
+        st = real(path, *args, **kwargs)
+        values = list(st)
+        if "mode" in fields:
+            values[0] = fields["mode"]
+        if "size" in fields:
+            values[6] = fields["size"]
+        return os.stat_result(values)
+
+    monkeypatch.setattr(os, "stat", stat)
+
+
+def test_a_file_that_grew_after_the_check_is_still_limited(tmp_path, monkeypatch):
+    from mobilitylab.core.io import MAX_FILE_BYTES
+
+    p = tmp_path / "grown.json"
+    with open(p, "wb") as fh:
+        fh.truncate(MAX_FILE_BYTES + 2 ** 21)                # sparse, 2 MiB over the limit
+    _stat_says(monkeypatch, size=10)
+    with pytest.raises(MechanismFileError) as err:
+        load(p)
+    assert str(err.value) == f"{p}: the file is larger than the limit of 16,777,216 bytes"
+
+
+def test_a_file_swapped_for_a_fifo_after_the_check_is_opened_without_waiting(tmp_path, monkeypatch):
+    import os
+    import stat
+    import threading
+
+    fifo = tmp_path / "pipe.json"
+    os.mkfifo(fifo)
+    _stat_says(monkeypatch, mode=stat.S_IFREG | 0o644, size=10)
+    result = []
+
+    def read():
+        try:
+            load(fifo)
+        except MechanismFileError as err:
+            result.append(str(err))
+
+    worker = threading.Thread(target=read, daemon=True)
+    worker.start()
+    worker.join(10)
+    if worker.is_alive():                                # opened blocking: release it with a writer, then fail
+        os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+        worker.join(5)
+        pytest.fail("the FIFO was opened blocking (no O_NONBLOCK)")
+    assert result == [f"{fifo}: not a regular file"]
