@@ -321,3 +321,23 @@ def test_plain_evidence_is_json_ready():
     assert plain == {"a": 0.5, "b": [2, [True, [1.0, 2.0]]], "c": {"d": [[1, 2]]}, "e": "text"}
     assert type(plain["a"]) is float and type(plain["b"][0]) is int and type(plain["b"][1][0]) is bool
     assert json.loads(json.dumps(plain)) == plain
+
+
+def test_self_stresses_not_computed_are_noted(monkeypatch):
+    """A system too large for the self-stresses (instantaneous gives None): analyze says so and gives None."""
+    import dataclasses
+
+    import mobilitylab.analysis.instantaneous as inst
+
+    real = inst.instantaneous_mobility
+    monkeypatch.setattr(inst, "instantaneous_mobility",
+                        lambda *a, **k: dataclasses.replace(real(*a, **k), self_stresses=None))
+    r = analyze(build("parallelogram with a redundant link"), only=["instantaneous"])
+    assert r["self_stresses"] is None and r["defect"] == 1
+    assert r["notes"] == ["self-stresses not computed (system too large)"]
+
+
+def test_idle_freedoms_of_the_sps_platform_by_name():
+    r = analyze(build("Stewart platform (SPS legs)"), only=["idle"])
+    assert r["idle"] == 6 and r["instantaneous"] is None and r["finite"] is None
+    assert sum(r["idle_bodies"].values()) == 6 and len(r["idle_bodies"]) == 6
