@@ -171,7 +171,9 @@ def test_number_literals_on_both_sides_of_the_digit_limit():
     assert _error(_sphere(0).replace("[0, 0, 0]", f"[{forty}5, 0, 0]")) == (
         "m.json: a number literal of 41 characters is too long (at most 40)")
     big = "9" * 40                                                 # 40 digits: read, then out of range
-    assert "out of range (numbers must lie within +-1e+06" in _error(_sphere(0).replace("[0, 0, 0]", f"[{big}, 0, 0]"))
+    assert _error(_sphere(0).replace("[0, 0, 0]", f"[{big}, 0, 0]")) == (
+        "m.json: joints[0].point[0]: 1e+40 is out of range (numbers must lie within +-1e+06; give lengths in a "
+        "larger unit)")
     assert _error(_sphere(0).replace("[0, 0, 0]", f"[-{big}9, 0, 0]")) == (
         "m.json: a number with 41 digits is out of range (numbers must lie within +-1e+06)")
     assert _error(_sphere(0).replace("[0, 0, 0]", "[NaN, 0, 0]")) == "m.json: NaN is not a JSON number"
@@ -455,3 +457,19 @@ def test_a_file_swapped_for_a_fifo_after_the_check_is_opened_without_waiting(tmp
         worker.join(5)
         pytest.fail("the FIFO was opened blocking (no O_NONBLOCK)")
     assert result == [f"{fifo}: not a regular file"]
+
+
+def test_the_slow_number_check_keeps_the_limit_exact():
+    # a boolean sends the check down the slow path, which meets 1e6 first (the walk pops from the end): 1e6 is
+    # allowed there too, so the boolean is what is reported
+    text = '{"joints": [{"type": "S", "bodies": ["a", "b"], "point": [true, 1000000.0, 1000000]}]}'
+    assert _error(text) == "m.json: joints[0].point[0]: true is not allowed here (a number or a string is expected)"
+
+
+def test_top_level_messages_in_full():
+    assert _error('{"joint": [], "joints": []}') == (
+        "m.json: unknown top-level key 'joint' (allowed: name, motion, ground, center, joints, description)")
+    assert _error('{"name": "x"}') == "m.json: missing top-level key 'joints'"
+    assert _error('{"joints": [{"type": "R", "bodies": ["a", "b"], "axle": 1}]}') == (
+        "m.json: joint #1: unknown field 'axle' (allowed: name, type, bodies, point, axis, pitch, axes, normal, "
+        "lines, twists)")
