@@ -306,3 +306,30 @@ def test_supernodes_merge_chains_of_the_elimination_tree_and_keep_the_results():
     assert numerical_rank(M.toarray()[:, merged.pivots]) == merged.rank == len(merged.pivots)
     N = merged.null_space()
     assert N.shape[1] == M.shape[1] - merged.rank and np.abs(M @ N).max() < 1e-10
+
+
+@settings(max_examples=30)
+@given(st.integers(0, 10_000), st.sampled_from(["spatial", "planar"]))
+def test_reduced_equations_have_the_self_stresses_and_name_dependent_rows_of_the_joint_equations(seed, motion):
+    """The reduced matrix's left null space, lifted, is that of the joint equations; the rows the sparse
+    path names as dependent are rows of the joint equations whose removal keeps the rank."""
+    from mobilitylab.analysis.instantaneous import COMPONENTS, reduced_equations
+
+    rng = np.random.default_rng(seed)
+    m = random_body_bar(rng, int(rng.integers(2, 8)), int(rng.integers(0, 8)), motion)
+    scale = scale_vector(m)
+    E = joint_equations(m, scale).T.toarray()
+    red = reduced_equations(m, scale)
+    R = red.ET.toarray()
+    s = R.shape[1] - numerical_rank(R)
+    assert s == E.shape[0] - numerical_rank(E)                      # the same number of self-stresses
+    f = sparse_factor(red.ET, red.component[:, 0], pivot_columns=True, supernodal=True)
+    Y = red.lift @ f.null_space()                                   # lifted: wrenches of the joints
+    assert Y.shape[1] == s and (s == 0 or np.abs(Y.T @ E).max() < 1e-8 * max(1.0, np.abs(Y).max()))
+    assert s == 0 or numerical_rank(Y) == s
+    comp = COMPONENTS[m.motion]
+    names = [f"{p.key}: {c}" for p in m.pairs for c in comp]
+    r = instantaneous_mobility(m, method="sparse")
+    assert len(r.dependent_rows) == s == len(set(r.dependent_rows))
+    keep = [i for i, nm in enumerate(names) if nm not in set(r.dependent_rows)]
+    assert numerical_rank(E[keep]) == numerical_rank(E) == len(keep)

@@ -438,12 +438,12 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
     method
         ``"dense"``: SVD of the whole loop matrix (gives singular values,
         dependent loop rows and self-stresses).  ``"sparse"``: rank-revealing
-        sparse elimination (:func:`mobilitylab.core.linalg.sparse_factor`) of the
-        body-twist constraints (:func:`constraint_system`) for ``mobility``,
-        ``rank``, ``defect`` and ``motions``, and of the transposed joint
-        equations (:func:`joint_equations`) for the self-stresses and the
-        dependent rows; the same report fields, with dependent rows named by
-        joint.  ``"auto"`` (default): dense unless the loop matrix would exceed
+        supernodal sparse elimination (:func:`mobilitylab.core.linalg.sparse_factor`)
+        of the transposed joint equations with the reciprocity rows solved for
+        (:func:`reduced_equations`) for ``rank``, ``mobility``, ``defect``, the
+        self-stresses and the dependent rows, and (on first use) of the
+        body-twist constraints (:func:`constraint_system`) for ``motions``; the
+        same report fields, with dependent rows named by joint.  ``"auto"`` (default): dense unless the loop matrix would exceed
         :data:`DENSE_MAX_ENTRIES` entries.
 
     Returns
@@ -603,8 +603,9 @@ class SelfStresses(Sequence):
     its steps); iterating, or :attr:`basis`, computes the whole sparse basis once.
     """
 
-    def __init__(self, factor: Any, mechanism: Mechanism, scale: np.ndarray) -> None:
+    def __init__(self, factor: Any, mechanism: Mechanism, scale: np.ndarray, lift: Any = None) -> None:
         self.factor = factor
+        self._lift = lift             # factor coordinates -> D wrench components per joint (None: the same)
         self._keys = [p.key for p in mechanism.pairs]
         self._motion = mechanism.motion
         self._scale = scale
@@ -616,7 +617,8 @@ class SelfStresses(Sequence):
         """``scipy.sparse`` CSC matrix ``(D * m, count)``: for joint ``k`` the rows ``D k .. D k + D - 1``
         hold its wrench in scaled twist coordinates (left null space of :func:`joint_equations`)."""
         if self._basis is None:
-            self._basis = self.factor.null_space(sparse=True)
+            N = self.factor.null_space(sparse=True)
+            self._basis = N if self._lift is None else (self._lift @ N).tocsc()
         return self._basis
 
     def __len__(self) -> int:
@@ -628,8 +630,11 @@ class SelfStresses(Sequence):
         if not -len(self) <= i < len(self):
             raise IndexError("self-stress index out of range")
         i %= len(self)
-        col = (self._basis[:, i].toarray() if self._basis is not None
-               else self.factor.null_vectors([i]))
+        if self._basis is not None:
+            col = self._basis[:, i].toarray()
+        else:
+            col = self.factor.null_vectors([i])
+            col = col if self._lift is None else self._lift @ col
         return _wrench_dict(col.reshape(-1, self._D) * self._scale, self._keys, self._motion)
 
     def __iter__(self):
@@ -696,10 +701,131 @@ def joint_equations(mechanism: Mechanism, scale: np.ndarray) -> Any:
                           shape=(D * nb + int(f.sum()), D * m))
 
 
-def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool | None) -> InstantaneousResult:
-    """The sparse path: one factorisation of the transposed joint equations decides everything.
+@dataclass
+class ReducedEquations:
+    """The transposed joint equations with each joint's reciprocity rows solved for (see :func:`reduced_equations`).
 
-    Its nullity is the number of self-stresses ``s``, and since ``rank E = D (n - 1) +
+    Attributes
+    ----------
+    ET
+        ``(D (n - 1), sum_j c_j)`` sparse matrix: one row per body twist component,
+        one column per *free* wrench component of a joint (``c_j = D - f_j`` of them).
+    component
+        For every column, ``(joint, component)``: the wrench component it stands for.
+    lift
+        ``(D m, sum_j c_j)`` sparse matrix taking the free components to the joint's
+        whole wrench (the others follow from reciprocity, ``S_j y_j = 0``).
+    """
+
+    ET: Any
+    component: np.ndarray
+    lift: Any
+
+
+def reduced_equations(mechanism: Mechanism, scale: np.ndarray) -> ReducedEquations:
+    """:func:`joint_equations` with the reciprocity rows ``S_j y_j = 0`` eliminated joint by joint.
+
+    Joint ``j``'s wrench (scaled twist coordinates) is ``y_j = T_j z_j``: ``f_j``
+    *basic* components, chosen by a column-pivoted QR of ``S_j`` (for one twist:
+    its largest component), follow from the ``c_j = D - f_j`` others, so
+    ``T_j`` holds the identity on the free components and ``-S_B^{-1} S_N`` on the
+    basic ones (entries at most 1 in size for one twist).  The columns of the
+    result are the free components: a column left out of the pivots names the
+    joint-equation row ``(joint, component)`` that depends on the others, and the
+    left null space is the space of self-stresses, in ``z`` (``lift`` maps it to
+    ``y``).  It has ``f_j`` fewer columns per joint and ``sum f`` fewer rows than
+    :func:`joint_equations`.
+
+    >>> from mobilitylab.mechanisms.catalogue import build
+    >>> m = build("planar four-bar")
+    >>> reduced_equations(m, scale_vector(m)).ET.shape      # 3 bodies x 3, 4 joints x (3 - 1)
+    (9, 8)
+    """
+    import scipy.sparse as sps
+
+    D = mechanism.D
+    order = [b for b in mechanism.bodies if b != mechanism.ground]
+    pos = {b: k for k, b in enumerate(order)}
+    pairs = mechanism.pairs
+    m = len(pairs)
+    batches = _free_components([p.twists * scale for p in pairs], D)
+    c = np.zeros(m, int)
+    for ks, _, N in batches:
+        c[ks] = N.shape[1]
+    c0 = np.concatenate([[0], np.cumsum(c)])
+    qa = np.array([pos.get(p.a, -1) for p in pairs], int).reshape(m)
+    qb = np.array([pos.get(p.b, -1) for p in pairs], int).reshape(m)
+    eye = np.arange(D)[None, :, None]
+    component = np.zeros((int(c0[-1]), 2), int)
+    ri, ci, vals, li, lj, lv = [], [], [], [], [], []
+    for ks, T, N in batches:                                          # T: (g, D, c), N: (g, c)
+        cols = c0[ks][:, None] + np.arange(N.shape[1])                # (g, c)
+        component[cols.ravel(), 0] = np.repeat(ks, N.shape[1])
+        component[cols.ravel(), 1] = N.ravel()
+        for sign, q in ((-1.0, qa[ks]), (1.0, qb[ks])):
+            ok = q >= 0
+            ri.append(np.broadcast_to(D * q[ok][:, None, None] + eye, T[ok].shape).ravel())
+            ci.append(np.broadcast_to(cols[ok][:, None, :], T[ok].shape).ravel())
+            vals.append(sign * T[ok].ravel())
+        li.append(np.broadcast_to(D * ks[:, None, None] + eye, T.shape).ravel())
+        lj.append(np.broadcast_to(cols[:, None, :], T.shape).ravel())
+        lv.append(T.ravel())
+    cat = (lambda xs, dt=float: np.concatenate(xs) if xs else np.zeros(0, dt))   # noqa: E731
+    ET = sps.csr_matrix((cat(vals), (cat(ri, int), cat(ci, int))), shape=(D * len(order), int(c0[-1])))
+    lift = sps.csr_matrix((cat(lv), (cat(li, int), cat(lj, int))), shape=(D * m, int(c0[-1])))
+    return ReducedEquations(ET=ET, component=component, lift=lift)
+
+
+def _free_components(spans: list[np.ndarray], D: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """For :func:`reduced_equations`: batches ``(joints, T, free components)`` of joints with equal freedom.
+
+    ``T[i]`` is ``D x c`` (``y = T z``); joints with one twist are done in one
+    vectorised pass (the basic component is the twist's largest), the others one
+    by one (a batch each) with a column-pivoted QR of their twists' span.
+    """
+    import scipy.linalg
+
+    by_f: dict[int, list[int]] = {}
+    for k, S in enumerate(spans):
+        by_f.setdefault(S.shape[0], []).append(k)
+    out = []
+    for f, idx in sorted(by_f.items()):
+        ks = np.asarray(idx, int)
+        if f == 0:
+            out.append((ks, np.broadcast_to(np.eye(D), (len(ks), D, D)).copy(), np.tile(np.arange(D), (len(ks), 1))))
+            continue
+        if f == 1 and all(np.any(spans[k] != 0.0) for k in idx):
+            S1 = np.stack([spans[k][0] for k in idx])                 # (g, D)
+            b = np.argmax(np.abs(S1), axis=1)
+            mask = np.ones(S1.shape, bool)
+            mask[np.arange(len(ks)), b] = False
+            N = np.nonzero(mask)[1].reshape(len(ks), D - 1)
+            g = np.arange(len(ks))[:, None]
+            T = np.zeros((len(ks), D, D - 1))
+            T[g, N, np.arange(D - 1)] = 1.0
+            T[g, b[:, None], np.arange(D - 1)] = -S1[g, N] / S1[g, b[:, None]]
+            out.append((ks, T, N))
+            continue
+        for k in idx:                                                  # one batch per joint
+            S = spans[k]
+            _, sv, vt = np.linalg.svd(S)
+            r = int(np.sum(sv > 1e-12 * max(sv[0], 1.0)))             # as _complements: only round-off
+            if r < f:
+                S = vt[:r]                                             # dependent twists: their span
+            B = scipy.linalg.qr(S, pivoting=True, mode="r", check_finite=False)[1][:r] if r else np.zeros(0, int)
+            N = np.setdiff1d(np.arange(D), B)
+            T = np.zeros((D, D - r))
+            T[N, np.arange(D - r)] = 1.0
+            T[B] = -np.linalg.solve(S[:, B], S[:, N])
+            out.append((np.array([k]), T[None], N[None]))
+    return out
+
+
+def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool | None) -> InstantaneousResult:
+    """The sparse path: one factorisation of the reduced transposed joint equations decides everything.
+
+    Its nullity is the number of self-stresses ``s`` (:func:`reduced_equations` has
+    the left null space of :func:`joint_equations`), and since ``rank E = D (n - 1) +
     rank A`` the loop matrix has rank ``rows - s`` (so the two always agree).
     The motions (on first use) come from the body-twist constraints.
     """
@@ -716,17 +842,18 @@ def _instantaneous_sparse(mechanism: Mechanism, rtol: float, self_stress: bool |
     cols = len(columns)
     rows = D * mechanism.loops
     grub = grubler_of(mechanism)
-    ET = joint_equations(mechanism, scale)
+    red = reduced_equations(mechanism, scale)
     # one group per joint as given (a pin shared by p bodies is p - 1 pairs, eliminated together)
-    efac = sparse_factor(ET, np.repeat([p.index for p in pairs], D), rtol, pivot_columns=True,
-                        supernodal=True)
+    joint_index = np.array([p.index for p in pairs], int)
+    efac = sparse_factor(red.ET, joint_index[red.component[:, 0]] if len(pairs) else np.zeros(0, int), rtol,
+                         pivot_columns=True, supernodal=True)
     rank = rows - efac.nullity                 # rank A = rank E - D (n - 1), rank E = D m - nullity
     mobility = cols - rank
     defect = mobility - grub
     comp = COMPONENTS[mechanism.motion]
-    free = np.setdiff1d(np.arange(ET.shape[1]), efac.pivots)
-    dependent = [f"{pairs[c // D].key}: {comp[c % D]}" for c in free]
-    stresses = SelfStresses(efac, mechanism, scale) if self_stress is not False else None
+    free = np.setdiff1d(np.arange(red.ET.shape[1]), efac.pivots)
+    dependent = [f"{pairs[k].key}: {comp[i]}" for k, i in red.component[free]]
+    stresses = SelfStresses(efac, mechanism, scale, red.lift) if self_stress is not False else None
     idle, idle_bodies = _idle(mechanism, scale, columns, rtol)
 
     def motions() -> np.ndarray:

@@ -266,11 +266,11 @@ class SparseFactor:
         return T if sparse else T.toarray()
 
 
-_RELAX = 0.25
+_RELAX = 0.5
 """Relaxed amalgamation: a child joins its parent's step when the zeros this adds to its rows are at most
 this fraction of the merged front's columns (or at most ``_RELAX_COLUMNS`` columns)."""
-_RELAX_COLUMNS = 8
-_MAX_WIDTH = 400
+_RELAX_COLUMNS = 24
+_MAX_WIDTH = 100
 """No merged step eliminates more columns than this (its pivot block gets a dense SVD or pivoted QR)."""
 
 
@@ -315,40 +315,45 @@ def supernodes(M: Any, groups: np.ndarray, order: np.ndarray | None = None) -> t
     keep = lead < G
     L = sps.csr_matrix((np.ones(int(keep.sum())), (lead[keep], np.nonzero(keep)[0])), shape=(G, M.shape[0]))
     S0 = sps.csr_matrix(L @ B)                                      # per position: what its own rows reach
-    parent, front = _symbolic(S0, G)
-    top = _amalgamate(parent, front, width)
+    wl = width.tolist()
+    parent, fcols = _symbolic(S0, wl)
+    top = _amalgamate(parent, fcols, wl)
     new_of_pos = np.unique(top, return_inverse=True)[1]           # labels in order of the top positions
     k = int(new_of_pos.max()) + 1
     return new_of_pos[pos[groups]], np.arange(k)
 
 
-def _symbolic(S0: Any, G: int) -> tuple[np.ndarray, list[set[int]]]:
-    """Parent and front (later positions reached) of every position of the row-merge elimination."""
-    parent = np.full(G, -1)
-    front: list[set[int]] = [set() for _ in range(G)]
+def _symbolic(S0: Any, width: list[int]) -> tuple[list[int], list[int]]:
+    """Parent (-1 for a root) and front width (columns of the later positions reached) of every position
+    of the row-merge elimination."""
+    G = len(width)
+    parent = [-1] * G
+    fcols = [0] * G
+    front: list[set[int] | None] = [None] * G
     children: list[list[int]] = [[] for _ in range(G)]
-    indptr, ind = S0.indptr, S0.indices
+    indptr, ind = S0.indptr.tolist(), S0.indices.tolist()
     for p in range(G):
-        s = set(ind[indptr[p]:indptr[p + 1]].tolist())
+        s = set(ind[indptr[p]:indptr[p + 1]])
         for c in children[p]:
-            s |= front[c]
+            s |= front[c]             # type: ignore[operator]
+            front[c] = None           # a child's front is needed only by its parent
         s.discard(p)
         front[p] = s
         if s:
             q = min(s)
             parent[p] = q
             children[q].append(p)
-    return parent, front
+            fcols[p] = sum(map(width.__getitem__, s))
+    return parent, fcols
 
 
-def _amalgamate(parent: np.ndarray, front: list[set[int]], width: np.ndarray) -> np.ndarray:
+def _amalgamate(parent: list[int], fcols: list[int], width: list[int]) -> np.ndarray:
     """The top position of the step of every position, after the merges of :func:`supernodes`."""
     G = len(parent)
-    top = np.arange(G)
-    step_width = width.astype(int).copy()                       # columns of the step topped by p
-    fcols = np.array([int(width[list(f)].sum()) if f else 0 for f in front])
+    top = list(range(G))
+    step_width = list(width)                                    # columns of the step topped by p
     for c in range(G):                                          # children before parents
-        p = int(parent[c])
+        p = parent[c]
         if p < 0:
             continue
         merged = step_width[c] + step_width[p]
@@ -360,7 +365,7 @@ def _amalgamate(parent: np.ndarray, front: list[set[int]], width: np.ndarray) ->
     for c in range(G - 1, -1, -1):
         if top[c] != c:
             top[c] = top[top[c]]
-    return top
+    return np.asarray(top, int)
 
 
 def single_threaded_blas() -> Any:

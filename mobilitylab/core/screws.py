@@ -82,7 +82,9 @@ def plucker_from_point_direction(point: Sequence[float], direction: Sequence[flo
     if norm == 0:
         raise MechanismError("direction of a line must not be the zero vector")
     n = n / norm
-    return np.concatenate([n, np.cross(r, n)]) + 0.0
+    # r x n written out: np.cross costs ten times more for one pair of 3-vectors (a patch builds 10^4 lines)
+    return np.array([n[0], n[1], n[2], r[1] * n[2] - r[2] * n[1], r[2] * n[0] - r[0] * n[2],
+                     r[0] * n[1] - r[1] * n[0]]) + 0.0
 
 
 def point_direction_from_plucker(line: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
