@@ -443,7 +443,8 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
         (:func:`reduced_equations`) for ``rank``, ``mobility``, ``defect``, the
         self-stresses and the dependent rows, and (on first use) of the
         body-twist constraints (:func:`constraint_system`) for ``motions``; the
-        same report fields, with dependent rows named by joint.  ``"auto"`` (default): dense unless the loop matrix would exceed
+        same report fields, with dependent rows named by joint.  ``"auto"``
+        (default): dense unless the loop matrix would exceed
         :data:`DENSE_MAX_ENTRIES` entries.
 
     Returns
