@@ -300,3 +300,33 @@ def test_pebble_game_components_match_brute_force(n, k, data):
     for x, y in itertools.combinations(range(n), 2):
         together = x in where and where.get(x) == where.get(y)
         assert together == (brute_force_rank(n, edges + [(x, y)], k) == rank), (x, y)
+
+
+def _random_spr_grid(N: int, seed: int) -> Mechanism:
+    rng = np.random.default_rng(seed)
+    name = lambda i, j: f"b{i}_{j}"  # noqa: E731
+    pairs = ([((i, j), (i + 1, j)) for i in range(N - 1) for j in range(N)]
+             + [((i, j), (i, j + 1)) for i in range(N) for j in range(N - 1)])
+    kinds = rng.choice(["S", "P", "R"], size=len(pairs), p=[0.4, 0.3, 0.3])
+    return Mechanism([Joint(str(k), (name(*a), name(*b))) for (a, b), k in zip(pairs, kinds)], ground=name(0, 0))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_carried_rows_reduced_or_not_give_one_answer(monkeypatch, seed):
+    # an overconstrained S/P/R grid: dependent rows pile up in the front; reducing them to a basis at
+    # once (slack 0), late (0.5) or never (100) must not change the exact rank or the rigid subsystems
+    import mobilitylab.analysis.generic as G
+    m = _random_spr_grid(6, seed)
+    calls = []
+    real = G._gauss_jordan
+    monkeypatch.setattr(G, "_gauss_jordan", lambda M, ncols: calls.append(ncols) or real(M, ncols))
+    answers = []
+    for slack in (0.0, 0.5, 100.0):
+        monkeypatch.setattr(G, "ROW_SLACK", slack)
+        calls.clear()
+        g = G.modular_generic(m, seed=seed)
+        answers.append((g.mobility, g.rank, g.rigid_subsystems))
+        reductions = sum(1 for c in calls if c > m.D)
+        assert (reductions > 0) == (slack == 0.0)
+    assert answers[0] == answers[1] == answers[2]
+    assert answers[0][1] < sum(p.constraints for p in m.pairs)          # it is overconstrained

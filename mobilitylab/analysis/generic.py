@@ -152,6 +152,11 @@ MAX_FRONT_WORK = 200_000_000
 """Largest estimated work (multiply-adds, about 2 s) of the frontal elimination; above it (or above
 :data:`MAX_FRONT_ENTRIES`) the count is returned, labelled as a lower bound."""
 
+ROW_SLACK = 0.5
+"""The frontal elimination carries up to ``(1 + ROW_SLACK)`` times as many rows as columns before it
+reduces them to a basis (a full Gauss-Jordan elimination of the front): dependent rows cost a
+little on every step, a reduction costs a whole front's elimination."""
+
 METHOD_TAY = "pebble game (Tay)"
 METHOD_MOLECULAR = "pebble game (molecular theorem)"
 METHOD_TREE = "sum of joint freedoms (a tree: no loops)"
@@ -755,14 +760,25 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _gauss_jordan(M: np.ndarray, ncols: int) -> tuple[np.ndarray, list[int], list[int]]:
     """Gauss-Jordan elimination mod p on the first ``ncols`` columns of ``M`` (all rows reduced).
 
-    Returns the reduced matrix, the pivot columns and the pivot rows (in pivot order).
+    Returns the reduced matrix, the pivot columns and the pivot rows (in pivot order).  Each
+    pivot updates the rows that have a nonzero in its column, on the columns between the
+    pivot row's first and last nonzero (a slice, no index grid), in place: the product
+    ``f * row`` mod p is ``f * row - q p`` with ``q`` the float quotient (the difference is
+    exact modulo ``2^64`` and lies in ``(-2p, 2p)``), then one reduction mod p.
+
+    >>> R, pcols, prows = _gauss_jordan(np.array([[2, 4, 1], [1, 2, 0], [0, 1, 5]], np.int64), 2)
+    >>> pcols, prows, R[1, :2].tolist(), (2 * int(R[1, 2])) % PRIME == PRIME - 1, R[2].tolist()
+    ([0, 1], [0, 2], [0, 0], True, [0, 1, 5])
     """
     M = M.copy()
     used = np.zeros(M.shape[0], bool)
     pcols: list[int] = []
     prows: list[int] = []
+    inv_p = 1.0 / _PF
     for c in range(ncols):
-        cand = np.flatnonzero((M[:, c] != 0) & ~used)
+        cand = np.flatnonzero(M[:, c])
+        if pcols:
+            cand = cand[~used[cand]]
         if cand.size == 0:
             continue
         i = int(cand[0])
@@ -771,14 +787,22 @@ def _gauss_jordan(M: np.ndarray, ncols: int) -> tuple[np.ndarray, list[int], lis
         f[i] = 0
         nz = np.flatnonzero(f)
         if nz.size:
-            row = M[i]
-            live = np.flatnonzero(row)
-            fz = f[nz]
-            q = np.floor(np.multiply.outer(fz.astype(np.float64) / _PF, row[live].astype(np.float64)))
-            with np.errstate(over="ignore"):
-                prod = np.multiply.outer(fz, row[live]) - q.astype(np.int64) * PRIME   # in (-2p, 2p)
-            sub = M[np.ix_(nz, live)] - prod
-            M[np.ix_(nz, live)] = sub % PRIME
+            live = np.flatnonzero(M[i])
+            lo, hi = int(live[0]), int(live[-1]) + 1
+            row = M[i, lo:hi]
+            whole = 2 * nz.size > M.shape[0]        # most rows take part: update them all in place
+            fz = f if whole else f[nz]              # (a row with f = 0 gets q = 0 and stays)
+            t = np.multiply.outer(fz.astype(np.float64) * inv_p, row.astype(np.float64))
+            np.floor(t, out=t)
+            q = t.astype(np.int64)
+            q *= PRIME
+            prod = np.multiply.outer(fz, row)         # wraps modulo 2^64, like q
+            prod -= q                                  # now exactly f * row - q p, in (-2p, 2p)
+            block = M[:, lo:hi] if whole else M[nz, lo:hi]
+            block -= prod
+            block %= PRIME
+            if not whole:
+                M[nz, lo:hi] = block
         used[i] = True
         pcols.append(c)
         prows.append(i)
@@ -980,7 +1004,7 @@ def _frontal(mechanism: Mechanism, Ws: list[np.ndarray], order: list[str],
         rest[prows] = False
         carried = R[rest][:, D:]
         carried = carried[np.any(carried != 0, axis=1)]
-        if carried.shape[0] > carried.shape[1]:               # dependent rows: keep a basis
+        if carried.shape[0] > carried.shape[1] * (1 + ROW_SLACK):   # dependent rows: keep a basis
             Rc, _, pr = _gauss_jordan(carried, carried.shape[1])
             carried = Rc[pr]
         while carried.shape[1] > 0 and not np.any(carried[:, -D:]):
