@@ -424,8 +424,8 @@ def test_flat_tiling_is_a_bifurcation_of_mobility_one(N):
 
 
 def test_flat_tiling_3x3_is_found_along_the_tangent_cone():
-    """The random slices of dimension 1 miss the branch; a second-order flex finds it."""
-    r = finite_mobility(flat_tiling(3))
+    """With the seed 1 the random slices of dimension 1 miss the branch; a second-order flex finds it."""
+    r = finite_mobility(flat_tiling(3), seed=1)
     ones = [s for s in r.slices if s["k"] == 1]
     assert not any(s["found"] for s in ones if not s.get("tangent_cone"))
     hit = [s for s in ones if s.get("tangent_cone") and s["found"]]

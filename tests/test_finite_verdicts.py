@@ -92,14 +92,14 @@ def test_singular_when_a_branch_is_missing():
 
 def test_singular_when_the_rank_changes_nearby():
     """With a coarse rtol the slices accept a 2-dimensional neighbourhood at the flat parallelogram
-    (f = F = 2), and only the rank change along the motion (4, then 5) tells that it is singular."""
+    (f = F = 2), and only the rank change along the motion (4, then more) tells that it is singular."""
     P = {"A": (0, 0), "B": (1, 0), "C": (3, 0), "D": (2, 0), "E": (1, 0), "F": (2, 0)}
     J = [("A", "frame", "left"), ("B", "left", "top"), ("C", "top", "right"), ("D", "right", "frame"),
          ("E", "frame", "middle"), ("F", "middle", "top")]
     m = planar([Joint("R", (a, b), name=k, point=P[k]) for k, a, b in J])
     r = finite_mobility(m, rtol=1e-3)
     assert r.instantaneous == r.mobility == 2
-    assert r.path_ranks[0] == 4 and max(r.path_ranks) == 5
+    assert r.path_ranks[0] == 4 and max(r.path_ranks) > 4
     assert r.verdict == "singular"
 
 

@@ -150,6 +150,23 @@ singular configuration can be misjudged; pass a smaller ``step``.  So can a
 flex whose obstruction is of high order with a small coefficient: its residual
 ``c h^p`` may fall below ``10 rtol``; a larger ``step`` separates it.
 
+The sparse path
+---------------
+Above :data:`SPARSE_ENTRIES` Jacobian entries (or with ``method="sparse"``) the same steps
+run on sparse linear algebra (:mod:`mobilitylab.analysis.finite._sparse`): batched
+evaluation and a sparse Jacobian; exact Gauss-Newton steps (the dense ``lstsq``'s, to
+conjugate-gradient tolerance) preconditioned by a sparse factorisation of the incidence
+form of the loop equations; ranks by a bordered test with the dense rule's tolerance,
+falling back to the rank-revealing elimination; the second-order forms projected onto
+the self-stresses without a basis of them (dense ``rows x self-stresses``).  Slices of
+positive dimension need minimum-norm steps and take the dense ones within
+:data:`MAX_DENSE_ENTRIES`.  The flexes of ``x = 0`` are put in a basis that depends on
+their span only (:func:`~mobilitylab.analysis.finite._decide._canonical_basis`), so both
+paths draw the same random slices; ``tests/test_finite_sparse.py`` checks that they give
+the same mobilities, verdicts and ranks on the catalogue and on small tiling patches.
+:attr:`FiniteResult.second_order_forms` then has one form per direction of the span of
+the projected forms instead of one per self-stress (the same prestress and cone tests).
+
 Verdicts (:attr:`FiniteResult.verdict`): one vocabulary
 ---------------------------------------------------------
 Idle freedoms (``idle``, :func:`~mobilitylab.analysis.instantaneous.instantaneous_mobility`:
@@ -209,10 +226,11 @@ Examples
 (1, 0, 'shaky')
 
 The flat quadrilateral tiling is a bifurcation point of its folded family;
-the random slices miss the branches here, the tangent cone (step 5) finds one:
+with the seed 1 the random slices miss the branches here, the tangent cone (step 5) finds one
+(with the seed 0 a random slice of dimension 1 happens to meet a branch):
 
 >>> from mobilitylab.mechanisms.tilings import DEFAULT_QUAD, flat_patch, patch_mechanism
->>> r = finite_mobility(patch_mechanism(flat_patch(DEFAULT_QUAD, 3, 3)))
+>>> r = finite_mobility(patch_mechanism(flat_patch(DEFAULT_QUAD, 3, 3)), seed=1)
 >>> r.instantaneous, r.mobility, r.verdict
 (4, 1, 'singular')
 >>> [s["k"] for s in r.slices if s["found"]], r.slices[-1].get("tangent_cone")
@@ -255,6 +273,10 @@ between two balls) are left out of every verdict and reported on their own (modu
 MAX_DENSE_ENTRIES = 20_000_000
 """Largest dense matrix (numbers, about 160 MB) that the finite analysis of one loop part allocates."""
 
+SPARSE_ENTRIES = 400_000
+"""Above this many Jacobian entries (loop equations times joint variables) of a loop part,
+``method="auto"`` takes the sparse path (:mod:`mobilitylab.analysis.finite._sparse`)."""
+
 # the pieces (defined after the constants above, which they import)
 from mobilitylab.analysis.finite import _numerics, _second_order  # noqa: E402, F401
 from mobilitylab.analysis.finite._decide import FiniteResult, _verdict, finite_mobility  # noqa: E402, F401
@@ -263,5 +285,5 @@ from mobilitylab.analysis.finite._motion import MotionPath, finite_motion  # noq
 from mobilitylab.analysis.finite._second_order import _prestress, _tangent_cone  # noqa: E402, F401
 
 __all__ = ["DEFAULT_STEP", "DEFAULT_MOTION_STEP", "RESIDUAL_FACTOR", "MAX_NEWTON", "CONE_TOL", "CONE_STARTS",
-           "CONE_ITERATIONS", "MAX_CONE_DIRECTIONS", "VERDICTS", "MAX_DENSE_ENTRIES", "LoopModel",
+           "CONE_ITERATIONS", "MAX_CONE_DIRECTIONS", "VERDICTS", "MAX_DENSE_ENTRIES", "SPARSE_ENTRIES", "LoopModel",
            "FiniteResult", "finite_mobility", "MotionPath", "finite_motion"]

@@ -12,13 +12,16 @@ from mobilitylab.analysis.finite import (
     MAX_CONE_DIRECTIONS,
     MAX_DENSE_ENTRIES,
     RESIDUAL_FACTOR,
+    SPARSE_ENTRIES,
     _second_order,
 )
 from mobilitylab.analysis.finite._model import LoopModel
 from mobilitylab.analysis.finite._numerics import _continue, _correct, _Scaled, _svd_rank
+from mobilitylab.analysis.finite._sparse import SparseScaled
 from mobilitylab.analysis.instantaneous import InstantaneousResult, instantaneous_mobility
+from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.joints import JOINTS, joint_type
-from mobilitylab.core.linalg import DEFAULT_RTOL, numerical_rank
+from mobilitylab.core.linalg import DEFAULT_RTOL
 from mobilitylab.core.model import Mechanism
 
 
@@ -122,7 +125,7 @@ def _unavailable(mechanism: Mechanism) -> str | None:
 
 def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: float = DEFAULT_STEP,
                     samples: int = 3, path_steps: int = 4, seed: int = 0,
-                    instantaneous: InstantaneousResult | None = None) -> FiniteResult:
+                    instantaneous: InstantaneousResult | None = None, method: str = "auto") -> FiniteResult:
     """Finite (local) mobility of ``mechanism`` at its given configuration.
 
     Parameters
@@ -146,6 +149,10 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
         The result of :func:`~mobilitylab.analysis.instantaneous.instantaneous_mobility`
         for the same mechanism and ``rtol``, if already at hand (it is then
         not computed again).
+    method
+        ``"dense"`` (SVDs and dense least squares), ``"sparse"`` (the sparse path of
+        :mod:`mobilitylab.analysis.finite._sparse`: the same decisions, sparse linear algebra) or
+        ``"auto"``: sparse when a loop part has more than :data:`SPARSE_ENTRIES` Jacobian entries.
 
     Returns
     -------
@@ -154,8 +161,10 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
     Raises
     ------
     MechanismError
-        If a joint has no geometry.
+        If a joint has no geometry, or ``method`` is not one of the three.
     """
+    if method not in ("auto", "dense", "sparse"):
+        raise MechanismError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
     inst = instantaneous or instantaneous_mobility(mechanism, rtol=rtol, self_stress=False)
     idle = int(inst.idle or 0)
     why = _unavailable(mechanism)
@@ -164,7 +173,7 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
         return FiniteResult(None, f"unavailable: {why}", inst.mobility, idle=idle, notes=notes,
                             evidence={"argument": "none", "reason": why})
     parts, free = _loop_parts(mechanism)
-    kw = dict(rtol=rtol, step=step, samples=samples, path_steps=path_steps, seed=seed)
+    kw = dict(rtol=rtol, step=step, samples=samples, path_steps=path_steps, seed=seed, method=method)
     if len(parts) == 1 and free == 0:
         return _finite_part(parts[0], inst.mobility, idle, **kw)
     results = [_finite_part(part, None, 0, **kw) for part in parts]
@@ -258,18 +267,26 @@ def _loop_parts(mechanism: Mechanism) -> tuple[list[Mechanism], int]:
 
 
 def _finite_part(mechanism: Mechanism, inst_mobility: int | None, idle: int, *, rtol: float, step: float,
-                 samples: int, path_steps: int, seed: int) -> FiniteResult:
+                 samples: int, path_steps: int, seed: int, method: str = "auto") -> FiniteResult:
     """:func:`finite_mobility` of one connected part with loops (``idle`` enters only the verdict)."""
     if inst_mobility is None:
         inst_mobility = instantaneous_mobility(mechanism, rtol=rtol, self_stress=False).mobility
     sizes = sum(p.f for p in mechanism.pairs)
-    if max(sizes, mechanism.D * mechanism.loops) * sizes > MAX_DENSE_ENTRIES:
+    rows = mechanism.D * mechanism.loops
+    sparse = rows * sizes > SPARSE_ENTRIES if method == "auto" else method == "sparse"
+    F = max(int(inst_mobility), 1)
+    if sparse and max(sizes, rows) * F * (F + 1) > MAX_DENSE_ENTRIES:
+        why = (f"the loop part of {mechanism.n} bodies has {F} first-order motions: its flexes and "
+               f"second-order forms on {max(sizes, rows)} rows would exceed {MAX_DENSE_ENTRIES:,} numbers")
+        return FiniteResult(None, f"unavailable: {why}", inst_mobility, idle=idle,
+                            evidence={"argument": "none", "reason": why})
+    if not sparse and max(sizes, rows) * sizes > MAX_DENSE_ENTRIES:
         why = (f"the loop part of {mechanism.n} bodies has {sizes} joint variables and "
                f"{mechanism.D * mechanism.loops} loop equations: its dense analysis would exceed "
                f"{MAX_DENSE_ENTRIES:,} numbers")
         return FiniteResult(None, f"unavailable: {why}", inst_mobility, idle=idle,
                             evidence={"argument": "none", "reason": why})
-    s = _Search(mechanism, rtol, step, samples, path_steps, seed)
+    s = _Search(mechanism, rtol, step, samples, path_steps, seed, sparse=sparse, expected=inst_mobility)
     out = FiniteResult(0, "rigid", inst_mobility, rank=s.r0, flexes=s.V * s.model.var_scale[:, None], step=step,
                        idle=idle)
     if s.F != inst_mobility:
@@ -301,35 +318,93 @@ def _finite_part(mechanism: Mechanism, inst_mobility: int | None, idle: int, *, 
     return out
 
 
+def _canonical_basis(V: np.ndarray, seed: int) -> np.ndarray:
+    """The orthonormal basis of the span of ``V`` (orthonormal columns) that depends on the span only:
+    the QR factor, with a positive diagonal, of the projection of a seeded random frame ``E``.  The
+    random slices are drawn in this basis, so the dense and the sparse path (whose null-space bases
+    differ by a rotation) try the same slices.
+
+    >>> V = np.linalg.qr(np.random.default_rng(0).normal(size=(5, 2)))[0]
+    >>> R = np.array([[0.6, -0.8], [0.8, 0.6]])
+    >>> bool(np.allclose(_canonical_basis(V, 0), _canonical_basis(V @ R, 0)))
+    True
+    """
+    if V.shape[1] == 0:
+        return V
+    E = np.random.default_rng([seed, 5]).standard_normal(V.shape)
+    Q, R = np.linalg.qr(V @ (V.T @ E))
+    return Q * np.where(np.diag(R) < 0, -1.0, 1.0)[None, :]
+
+
+SPAN_TOL = 1e-12
+"""Sparse path: projections of the second-order forms onto the self-stresses below ``SPAN_TOL`` times the
+largest form (round-off of the projection) span no stress direction."""
+
+
 class _Search:
     """The state of one finite-mobility decision (module notes, steps 1-5)."""
 
     def __init__(self, mechanism: Mechanism, rtol: float, step: float, samples: int, path_steps: int,
-                 seed: int) -> None:
+                 seed: int, sparse: bool = False, expected: int | None = None) -> None:
         self.model = LoopModel(mechanism)
-        self.sm = _Scaled(self.model)
+        self.sparse = sparse
+        self.sm = SparseScaled(self.model) if sparse else _Scaled(self.model)
         self.rng = np.random.default_rng(seed)
         self.seed, self.rtol, self.step, self.samples, self.path_steps = seed, rtol, step, samples, path_steps
         self.tol = RESIDUAL_FACTOR * rtol
         self.n = self.model.nvars
         self.x0 = np.zeros(self.n)
         _, self.J0 = self.sm.eval(self.x0)
-        self.r0, self.U, _, Vt = _svd_rank(self.J0, rtol, left=True)
+        if sparse:
+            # a seeded random frame of the expected number of flexes borders the first rank decision
+            F = min(max(int(expected or 0), 0), self.n)
+            hint = np.linalg.qr(np.random.default_rng([seed, 3]).standard_normal((self.n, F)))[0]
+            self.r0, self.V = self.sm.rank_null(self.J0, rtol, hint)
+            self.sm.flexes0 = self.V
+        else:
+            self.r0, self.U, _, Vt = _svd_rank(self.J0, rtol, left=True)
+            self.V = Vt[self.r0:].T
         self.F = self.n - self.r0
-        self.V = Vt[self.r0:].T
+        self.V = _canonical_basis(self.V, seed)
+        if sparse:
+            self.sm.flexes0 = self.V
         self.found: dict[int, np.ndarray] = {}
         self.cone_path: list[Any] = []          # the branch found along a tangent-cone direction, if any
         self.cone_empty = False
 
     def second_order(self, out: FiniteResult) -> tuple[float, np.ndarray]:
         """Step 3: the second-order forms and the best prestress found."""
-        W = self.U[:, self.r0:]
         self.S2 = self.sm.forms(self.V)
-        self.Qs = np.einsum("rc,rab->cab", W, self.S2)
+        if self.sparse:
+            W, PS = self._stress_span()
+            self.Qs = np.einsum("rc,rab->cab", W, PS)
+        else:
+            self.Qs = np.einsum("rc,rab->cab", self.U[:, self.r0:], self.S2)
         out.second_order_forms = self.Qs
-        margin, wbest = _second_order._prestress(self.Qs, self.rng)
+        rng = self.rng
+        if self.sparse:
+            # the dense path's search draws its random starts from the stream of the slices, one
+            # coordinate per self-stress: draw as many, so that both paths try the same slices
+            c = self.model.nrows - self.r0
+            self.rng.normal(size=(min(32, 4 * c), c))
+            rng = np.random.default_rng([self.seed, 2])
+        margin, wbest = _second_order._prestress(self.Qs, rng)
         out.prestress_margin = margin
         return margin, wbest
+
+    def _stress_span(self) -> tuple[np.ndarray, np.ndarray]:
+        """Sparse path: the forms projected onto the self-stresses (least-squares residuals of
+        ``J0 y = S[:, a, b]``) and an orthonormal basis of their span (:mod:`._sparse`,
+        "Self-stresses"); one column at least (a zero one when they all vanish)."""
+        PS = np.zeros_like(self.S2)
+        for a, b in zip(*np.triu_indices(self.F)):
+            s = self.S2[:, a, b]
+            PS[:, a, b] = PS[:, b, a] = s - self.J0.J @ self.sm.min_norm(self.J0, self.V, s)
+        P = PS.reshape(PS.shape[0], -1)
+        U, sv, _ = np.linalg.svd(P, full_matrices=False)
+        size = float(np.linalg.norm(self.S2.reshape(self.S2.shape[0], -1), axis=1).max(initial=0.0))
+        keep = sv > SPAN_TOL * size
+        return (U[:, keep] if keep.any() else np.zeros((self.model.nrows, 1))), PS
 
     def along_cone(self, out: FiniteResult) -> bool:
         """k = 1 along the second-order flexes (module notes, step 5)."""
@@ -398,7 +473,7 @@ class _Search:
         """Ranks along what was found, the verdict and the evidence."""
         sm, ranks, arc = self.sm, [self.r0], []
         for k in sorted(self.found):
-            ranks.append(numerical_rank(sm.eval(self.found[k])[1], self.rtol))
+            ranks.append(sm.rank(sm.eval(self.found[k])[1], self.rtol, hint=self.V))
         if self.cone_path:
             xs, pr, res = self.cone_path[0]
             arc, ranks = list(xs), ranks + pr[1:]

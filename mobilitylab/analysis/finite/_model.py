@@ -81,7 +81,7 @@ class LoopModel:
         self.var_scale = np.array(vs)
         # bodies in breadth-first order (the parent dict is filled that way)
         self.order = [b for b in self.parent if self.parent[b][1] is not None]
-        self._sequences = [self._loop_sequence(c) for c in self.chords]
+        self._sequences = self._loop_sequences()
 
         def tree_path(body: str) -> list[int]:
             ks = []
@@ -105,31 +105,30 @@ class LoopModel:
             G = G @ g.exp(S[t], float(q[c0 + t]))
         return G, Z
 
-    def _loop_sequence(self, c: int) -> tuple[np.ndarray, np.ndarray]:
-        """Twists (rows, signed) and variable indices of loop ``c``'s product of exponentials at q = 0."""
+    def _loop_sequences(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Twists (rows, signed) and variable indices of every loop's product of exponentials at q = 0.
+
+        The loop of chord ``c`` (body ``a`` to body ``b``) is the tree path from the ground to ``b``,
+        the chord inverted, and the path to ``a`` inverted; the paths are built once per body.
+        """
         pairs = self.mechanism.pairs
 
-        def factors(k: int, inverse: bool) -> list[tuple[np.ndarray, int]]:
-            S = pairs[k].twists
-            c0 = self.col_start[k]
-            out = [(S[t], c0 + t) for t in range(S.shape[0])]
-            return [(-s, i) for s, i in reversed(out)] if inverse else out
+        def factors(k: int, inverse: bool) -> tuple[np.ndarray, np.ndarray]:
+            S = np.asarray(pairs[k].twists, float)
+            idx = np.arange(self.col_start[k], self.col_start[k] + S.shape[0])
+            return (-S[::-1], idx[::-1]) if inverse else (S, idx)
 
-        def path(body: str) -> list[tuple[np.ndarray, int]]:
-            seq: list[tuple[np.ndarray, int]] = []
-            chain = []
-            while self.parent[body][1] is not None:
-                chain.append(body)
-                body = self.parent[body][0]
-            for y in reversed(chain):
-                k = self.parent[y][1]
-                seq += factors(k, inverse=(pairs[k].a == y))
-            return seq
-
-        pc = pairs[c]
-        seq = path(pc.b) + factors(c, inverse=True)
-        seq += [(-s, i) for s, i in reversed(path(pc.a))]
-        return np.array([s for s, _ in seq]), np.array([i for _, i in seq], dtype=int)
+        seq = {self.mechanism.ground: (np.zeros((0, self.D)), np.zeros(0, int))}
+        for y in self.order:                       # parents before children
+            x, k = self.parent[y]
+            X, i = factors(k, inverse=(pairs[k].a == y))
+            seq[y] = (np.concatenate([seq[x][0], X]), np.concatenate([seq[x][1], i]))
+        out = []
+        for c in self.chords:
+            pc = pairs[c]
+            (Xb, ib), (Xc, ic), (Xa, ia) = seq[pc.b], factors(c, inverse=True), seq[pc.a]
+            out.append((np.concatenate([Xb, Xc, -Xa[::-1]]), np.concatenate([ib, ic, ia[::-1]])))
+        return out
 
     def poses(self, q: Sequence[float]) -> dict[str, np.ndarray]:
         """Pose of every body (fixed frame) for the joint variables ``q``.
@@ -220,13 +219,25 @@ class LoopModel:
         k = V.shape[1]
         D = self.D
         out = np.zeros((self.nrows, k, k))
-        for l, (X, idx) in enumerate(self._sequences):
-            a = V[idx]                                        # (N, k) coefficients of each factor
-            Y = np.cumsum(a[:, :, None] * X[:, None, :], axis=0)
-            Y = np.concatenate([np.zeros((1, k, D)), Y[:-1]])  # sum over earlier factors, (N, k, D)
-            br = _brackets(self.mechanism.motion, Y, X[:, None, :])       # (N, k, D)
-            B = np.einsum("nad,nb->dab", br, a)
-            out[D * l:D * (l + 1)] = self.scale[:, None, None] * (B + B.transpose(0, 2, 1)) / 2
+        L = len(self._sequences)
+        lens = np.array([len(i) for _, i in self._sequences], int)
+        longest = int(lens.max()) if L else 0
+        # loops in chunks, padded to the longest (zero twists add nothing), about 2e6 numbers a chunk
+        per = max(1, int(2e6 // max(1, longest * k * max(k, D))))
+        for l0 in range(0, L, per):
+            ls = range(l0, min(L, l0 + per))
+            X = np.zeros((len(ls), longest, D))
+            a = np.zeros((len(ls), longest, k))
+            for j, l in enumerate(ls):
+                Xl, idx = self._sequences[l]
+                X[j, :len(idx)] = Xl
+                a[j, :len(idx)] = V[idx]
+            Y = np.cumsum(a[:, :, :, None] * X[:, :, None, :], axis=1)
+            Y = np.concatenate([np.zeros((len(ls), 1, k, D)), Y[:, :-1]], axis=1)   # earlier factors only
+            br = _brackets(self.mechanism.motion, Y, X[:, :, None, :])               # (loops, N, k, D)
+            B = np.einsum("lnad,lnb->ldab", br, a)
+            B = self.scale[None, :, None, None] * (B + B.transpose(0, 1, 3, 2)) / 2
+            out[D * l0:D * (l0 + len(ls))] = B.reshape(len(ls) * D, k, k)
         return out
 
     # ------------------------------------------------------------------ moved geometry

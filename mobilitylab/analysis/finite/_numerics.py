@@ -37,6 +37,29 @@ class _Scaled:
     def forms(self, V: np.ndarray) -> np.ndarray:
         return self.model.second_order_forms(V * self.vs[:, None])
 
+    # the linear algebra (the sparse path, :class:`~mobilitylab.analysis.finite._sparse.SparseScaled`,
+    # has the same methods)
+    sparse = False
+
+    def step(self, J: np.ndarray, M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Minimum-norm least-squares solution of ``[J; M^T] dx = rhs``."""
+        return _lstsq(np.vstack([J, M.T]), rhs)
+
+    def rank_null(self, J: np.ndarray, rtol: float, hint: np.ndarray | None = None) -> tuple[int, np.ndarray]:
+        """Rank of ``J`` and an orthonormal basis of its null space (SVD)."""
+        if not J.size:
+            return 0, np.eye(self.model.nvars)
+        rank, _, _, Vt = _svd_rank(J, rtol)
+        return rank, Vt[rank:].T
+
+    def rank(self, J: np.ndarray, rtol: float, hint: np.ndarray | None = None) -> int:
+        """Rank of ``J`` (SVD)."""
+        return numerical_rank(J, rtol)
+
+    def min_norm(self, J: np.ndarray, Z: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Minimum-norm least-squares solution of ``J u = rhs`` (``Z`` the null basis, unused here)."""
+        return _lstsq(J, rhs)
+
 
 def _correct(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, tol: float,
              radius: float) -> tuple[bool, np.ndarray, float, int]:
@@ -51,7 +74,7 @@ def _correct(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, tol: floa
         best = min(best, norm)
         if nr <= tol and float(np.linalg.norm(lin)) <= tol:
             # one more (quadratically convergent) step polishes the configuration to round-off
-            dx = _lstsq(np.vstack([J, M.T]), -np.concatenate([r, lin]))
+            dx = sm.step(J, M, -np.concatenate([r, lin]))
             r2 = float(np.linalg.norm(sm.eval(x + dx)[0]))
             if r2 < nr:
                 return True, x + dx, r2, it + 1
@@ -61,8 +84,7 @@ def _correct(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, tol: floa
             return False, x, nr, it          # stagnates: no assembled configuration on this slice
         if not np.all(np.isfinite(x)) or np.linalg.norm(x) > radius:
             return False, x, nr, it
-        G = np.vstack([J, M.T])
-        dx = _lstsq(G, -np.concatenate([r, lin]))
+        dx = sm.step(J, M, -np.concatenate([r, lin]))
         x = x + dx
     r, _ = sm.eval(x)
     nr = float(np.linalg.norm(r))
@@ -75,12 +97,13 @@ def _continue(sm: _Scaled, x0: np.ndarray, t0: np.ndarray, steps: int, h: float,
     xs, ranks, residuals = [x0.copy()], [], [float(np.linalg.norm(sm.eval(x0)[0]))]
     x, t = x0.copy(), t0 / np.linalg.norm(t0)
     stopped = None
+    N = getattr(sm, "flexes0", None)
+    N = t[:, None] if N is None else N
     for _ in range(steps):
         r, J = sm.eval(x)
-        rank, _, _, Vt = _svd_rank(J, rtol) if J.size else (0, None, None, np.eye(sm.model.nvars))
+        rank, N = sm.rank_null(J, rtol, hint=N if N.shape[1] else t[:, None])
         if len(ranks) < len(xs):
             ranks.append(rank)
-        N = Vt[rank:].T
         if N.shape[1] == 0:
             stopped = "no first-order motion at this configuration"
             break
@@ -90,9 +113,12 @@ def _continue(sm: _Scaled, x0: np.ndarray, t0: np.ndarray, steps: int, h: float,
             break
         tt /= np.linalg.norm(tt)
         hh = h
+        Mt = tt[:, None]
+        if sm.sparse:
+            sm.prime(Mt, J)
         for _attempt in range(5):
             y = x + hh * tt
-            ok, xn, res, _ = _correct(sm, y, tt[:, None], np.array([tt @ y]), tol, radius=np.inf)
+            ok, xn, res, _ = _correct(sm, y, Mt, np.array([tt @ y]), tol, radius=np.inf)
             if ok and np.linalg.norm(xn - y) < 0.5 * hh:
                 break
             hh /= 2
@@ -105,7 +131,7 @@ def _continue(sm: _Scaled, x0: np.ndarray, t0: np.ndarray, steps: int, h: float,
         residuals.append(res)
     if len(ranks) < len(xs):
         _, J = sm.eval(x)
-        ranks.append(numerical_rank(J, rtol))
+        ranks.append(sm.rank(J, rtol, hint=N if N.shape[1] else t[:, None]))
     return xs, ranks, residuals, stopped
 
 

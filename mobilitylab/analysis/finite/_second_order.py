@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from mobilitylab.analysis.finite import CONE_ITERATIONS, CONE_STARTS, CONE_TOL
-from mobilitylab.analysis.finite._numerics import _continue, _correct, _lstsq, _Scaled
+from mobilitylab.analysis.finite._numerics import _continue, _correct, _Scaled
 
 
 def _prestress(Qs: np.ndarray, rng: np.random.Generator, iterations: int = 200) -> tuple[float, np.ndarray]:
@@ -105,7 +105,7 @@ def _cone_branch(sm: _Scaled, J0: np.ndarray, v: np.ndarray, h: float, rtol: flo
     within ``4 d`` and the continuation goes all the way, moving away from ``x = 0``.
     """
     H = sm.model.second_derivative(v * sm.vs)
-    u = _lstsq(J0, -H)
+    u = sm.min_norm(J0, getattr(sm, "flexes0", None), -H)
     out: dict[str, Any] = {"ok": False, "x": None, "residual": np.inf, "distance": np.inf, "path": None}
     for d in (h, h / 2):
         ok, x, res, _ = _correct(sm, d * v + d * d / 2 * u, v[:, None], np.array([d]), tol, radius=4 * d)
