@@ -17,6 +17,7 @@ from mobilitylab.analysis.generic import (
     METHOD_TAY,
     LamanGame,
     _count,
+    contract_rigid_subsystems,
     counting_theorem,
     generic_mobility,
     laman_generic,
@@ -264,3 +265,22 @@ def test_laman_equals_the_exact_rank_on_random_bar_frameworks(seed):
             pass
     lam, e = laman_generic(m), modular_generic(m, seed=seed)
     assert (lam.mobility, lam.rigid_subsystems, lam.immobile) == (e.mobility, e.rigid_subsystems, e.immobile)
+
+
+def test_contraction_joins_merged_bodies_once_per_shared_pin():
+    # b2, b4, b1 form a rigid triangle on pins 0, 1, 2; b3 and b0 spin on pins 0 and 1.  Pin 1's star pairs
+    # are b0-b1 and b0-b2, both between b0 and the merged body: still one pin (2 constraints), not a weld
+    m = Mechanism([Joint("R", ("b2", "b3", "b4")), Joint("R", ("b0", "b1", "b2")), Joint("R", ("b1", "b4"))],
+                  motion="planar")
+    g = generic_mobility(m)
+    assert g.mobility == 2 and g.rigid_subsystems == [["b2", "b4", "b1"]]
+    c = contract_rigid_subsystems(m)
+    assert (c.n, c.m, c.sum_f, c.mobility) == (3, 2, 2, 2)
+
+
+@settings(max_examples=80)
+@given(pin_mechanisms())
+def test_contraction_reproduces_laman(m):
+    if m is None:
+        return
+    assert contract_rigid_subsystems(m).mobility == generic_mobility(m).mobility

@@ -1230,7 +1230,8 @@ def contract_rigid_subsystems(mechanism: Mechanism) -> ContractedCount:
     """Apply the book's subsystem rule: merge rigid subsystems, then count.
 
     Joints inside a rigid subsystem disappear; joints between two subsystems
-    remain.  Several joints that end up between the same two merged bodies are
+    remain (a pin shared by several bodies joins each merged body it reaches
+    once, as a pin of the merged bodies).  Several joints that end up between the same two merged bodies are
     counted with their combined constraints, capped at ``D`` (a rigid
     connection).  The resulting Grübler count equals the generic mobility
     where counting is exact (:func:`counting_theorem`); elsewhere it can be
@@ -1248,13 +1249,13 @@ def contract_rigid_subsystems(mechanism: Mechanism) -> ContractedCount:
         for b in comp:
             label[b] = head
     D = mechanism.D
+    constraints = {p.index: max(p.constraints, 0) for p in mechanism.pairs}
     between: dict[frozenset, int] = {}
-    for p in mechanism.pairs:
-        a, b = label[p.a], label[p.b]
-        if a == b:
-            continue
-        key = frozenset((a, b))
-        between[key] = min(D, between.get(key, 0) + max(p.constraints, 0))
+    for i, joint in enumerate(mechanism.joints):
+        merged = list(dict.fromkeys(label[b] for b in joint.bodies))   # a shared pin joins merged bodies once
+        for other in merged[1:]:
+            key = frozenset((merged[0], other))
+            between[key] = min(D, between.get(key, 0) + constraints[i])
     n = len(set(label.values()))
     m = len(between)
     sum_f = sum(D - c for c in between.values())
