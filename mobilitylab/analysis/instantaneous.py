@@ -338,13 +338,32 @@ def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]
         incident[pb[k]].append(k)
     g = bidx[mechanism.ground]
     spans = [p.twists * scale for p in pairs]
-    P = _projectors(spans, D)
-    candidates: list[tuple[tuple, tuple[int, ...], list[int]]] = []     # (order key, bodies, end joints)
+    screen = _Screen(_projectors(spans, D), D, rtol)
+    singles = [i for i in range(len(bodies)) if i != g and len(incident[i]) >= 2]
+    by_e: dict[int, list[int]] = {}
+    for i in singles:
+        by_e.setdefault(len(incident[i]), []).append(i)
+    for e, members in sorted(by_e.items()):
+        screen(np.array([incident[i] for i in members], int).reshape(len(members), e),
+               lambda r, members=members: ((0, members[r]), (members[r],)))
+    _screen_runs(screen, incident, pa, pb, g)
+    if not screen.candidates:
+        return 0, {}
+    return _idle_rank(screen.candidates, spans, columns, pb, bodies, D, rtol)
 
-    def screen(ends: np.ndarray, group: Callable[[int], tuple[tuple, tuple[int, ...]]]) -> None:
+
+class _Screen:
+    """The candidate groups of :func:`_idle` whose end joints share a twist, collected batch by batch."""
+
+    def __init__(self, P: np.ndarray, D: int, rtol: float) -> None:
+        self.P, self.D, self.rtol = P, D, rtol
+        self.candidates: list[tuple[tuple, tuple[int, ...], list[int]]] = []   # (order key, bodies, ends)
+
+    def __call__(self, ends: np.ndarray, group: Callable[[int], tuple[tuple, tuple[int, ...]]]) -> None:
         """Keep the groups whose end joints (rows of ``ends``) share a twist, as
         ``_intersection_basis`` decides it: a cheap screen, then the exact test, batched."""
         e = ends.shape[1]
+        P, D, rtol = self.P, self.D, self.rtol
         for start in range(0, len(ends), 20000):
             chunk = ends[start:start + 20000]
             lam = np.linalg.eigvalsh(P[chunk].sum(axis=1))[:, 0]
@@ -354,23 +373,19 @@ def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]
             s = np.linalg.svd(P[chunk[maybe]].reshape(len(maybe), e * D, D), compute_uv=False)
             ranks = np.sum(s > rtol * np.maximum(s[:, :1], 1.0), axis=1)
             for i in maybe[ranks < D]:
-                candidates.append((*group(start + int(i)), ends[start + int(i)].tolist()))
+                self.candidates.append((*group(start + int(i)), ends[start + int(i)].tolist()))
 
-    singles = [i for i in range(len(bodies)) if i != g and len(incident[i]) >= 2]
-    by_e: dict[int, list[int]] = {}
-    for i in singles:
-        by_e.setdefault(len(incident[i]), []).append(i)
-    for e, members in sorted(by_e.items()):
-        screen(np.array([incident[i] for i in members], int).reshape(len(members), e),
-               lambda r, members=members: ((0, members[r]), (members[r],)))
-    # runs of two-joint bodies: paths in the graph restricted to them
+
+def _screen_runs(screen: _Screen, incident: list[list[int]], pa: np.ndarray, pb: np.ndarray, g: int) -> None:
+    """Screen the runs of 2 to 8 consecutive two-joint bodies (paths in the graph restricted to them)."""
+    n = len(incident)
     two = [len(ks) == 2 and i != g for i, ks in enumerate(incident)]
 
     def other(k: int, i: int) -> int:
         return int(pb[k] if pa[k] == i else pa[k])
 
-    nbrs = {i: [other(k, i) for k in incident[i] if two[other(k, i)]] for i in range(len(bodies)) if two[i]}
-    seen = np.zeros(len(bodies), bool)
+    nbrs = {i: [other(k, i) for k in incident[i] if two[other(k, i)]] for i in range(n) if two[i]}
+    seen = np.zeros(n, bool)
     for start in sorted(nbrs):                                        # bodies are in mechanism.index order
         if seen[start] or len(nbrs[start]) == 2:
             continue
@@ -391,9 +406,13 @@ def _idle(mechanism: Mechanism, scale: np.ndarray, columns: list[tuple[int, int]
             i = np.arange(len(run) - span + 1)
             screen(np.column_stack([first[i], last[i + span - 2]]),
                    lambda r, span=span, run=run: ((1, run[0], r, span), tuple(run[r:r + span])))
-    if not candidates:
-        return 0, {}
-    col_of: list[list[int]] = [[] for _ in range(m)]
+
+
+def _idle_rank(candidates: list[tuple[tuple, tuple[int, ...], list[int]]], spans: list[np.ndarray],
+               columns: list[tuple[int, int]], pb: np.ndarray, bodies: list[str], D: int,
+               rtol: float) -> tuple[int, dict[str, int]]:
+    """The rank of the candidates' idle motions in joint-rate space, and the idle freedoms per group."""
+    col_of: list[list[int]] = [[] for _ in spans]
     for c, (k, _) in enumerate(columns):
         col_of[k].append(c)
     rows, cols, vals = [], [], []
