@@ -814,8 +814,8 @@ def _free_components(spans: list[np.ndarray], D: int) -> list[tuple[np.ndarray, 
         if f == 0:
             out.append((ks, np.broadcast_to(np.eye(D), (len(ks), D, D)).copy(), np.tile(np.arange(D), (len(ks), 1))))
             continue
-        if f == 1 and all(np.any(spans[k] != 0.0) for k in idx):
-            S1 = np.stack([spans[k][0] for k in idx])                 # (g, D)
+        S1 = np.concatenate([spans[k] for k in idx]) if f == 1 else None      # (g, D)
+        if S1 is not None and np.all(np.abs(S1).max(axis=1) > 0.0):
             b = np.argmax(np.abs(S1), axis=1)
             mask = np.ones(S1.shape, bool)
             mask[np.arange(len(ks)), b] = False

@@ -40,7 +40,7 @@ def check_vector(value: Any, size: int, where: str, field_name: str) -> np.ndarr
     if arr.shape != (size,):
         got = f"{arr.shape[0]} coordinates" if arr.ndim == 1 else f"shape {arr.shape}"
         raise MechanismError(f"{where}: field {field_name!r} must have {size} coordinates, got {got}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise MechanismError(f"{where}: field {field_name!r} has a non-finite value")
     return arr
 
@@ -91,7 +91,7 @@ def check_vector3(x: Any, what: str) -> np.ndarray:
     array([0., 0., 1.])
     """
     a = np.asarray(x, dtype=float)
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
+    if a.shape != (3,) or not np.isfinite(a).all():
         raise MechanismError(f"{what} must be 3 finite numbers, got {x!r}")
     return a
 
