@@ -582,13 +582,13 @@ def _reduce(F: np.ndarray, w: int, tol: float, pivot_columns: bool) -> tuple[tup
 def _pivoted_solution(Rp: np.ndarray, perm: np.ndarray, r: int, w: int) -> tuple[np.ndarray, np.ndarray]:
     """From a column-pivoted triangle ``Rp`` with ``r`` pivots: ``solve`` and ``free`` with
     ``x_g = solve @ (-X x_later) + free z`` (``free`` the null space of the block)."""
-    import scipy.linalg
+    from scipy.linalg.lapack import dtrtri
 
     solve = np.zeros((w, r))
     free = np.zeros((w, w - r))
     free[perm[r:], np.arange(w - r)] = 1.0
     if r:
-        R11inv = scipy.linalg.solve_triangular(Rp[:r, :r], np.eye(r), check_finite=False)
+        R11inv = np.triu(dtrtri(Rp[:r, :r], lower=0)[0])            # the pivots exceed tol: invertible
         solve[perm[:r]] = R11inv
         free[perm[:r]] = -R11inv @ Rp[:r, r:w]
     return solve, free
