@@ -360,16 +360,56 @@ return true;
 }"""
 
 
+def _pixels(locator) -> str:
+    """SHA-1 of the element's screenshot without its outermost pixel rows and columns.
+
+    At a fractional position the screenshot takes one more row or column, blended with the
+    neighbour (for a player's image: its slider, which moves when operated); that row alone
+    would make a dead control look alive.
+    """
+    import io
+
+    from PIL import Image
+
+    shot = Image.open(io.BytesIO(locator.screenshot(animations="disabled"))).convert("RGB")
+    w, h = shot.size
+    if w < 3 or h < 3:
+        raise AssertionError(f"element too small to compare by pixels: {w} x {h} px")
+    return hashlib.sha1(shot.crop((1, 1, w - 1, h - 1)).tobytes()).hexdigest()
+
+
+_PIN_JS = ("e => { const y = e.getBoundingClientRect().top + window.scrollY;"
+           " window.scrollTo(0, Math.max(0, Math.round(y - 80))); }")
+
+
+def _pin(frame: Frame, selector: str) -> None:
+    """Scroll the element to 80 px below the top of its frame, and each iframe holding it likewise."""
+    frame.locator(selector).first.evaluate(_PIN_JS)
+    while frame.parent_frame is not None:
+        frame.frame_element().evaluate(_PIN_JS)  # the <iframe> element, in its parent's document
+        frame = frame.parent_frame
+
+
 def _signature(frame: Frame, container_sel: str, control_sel: str) -> dict:
+    if not frame.evaluate("() => !!window.__mlabSignature"):  # a frame not seen before, or reloaded
+        frame.evaluate(_VISIBLE_JS)
     sig = json.loads(
         frame.evaluate(
             "([a, b]) => window.__mlabSignature(document.querySelector(a), document.querySelector(b))",
             [container_sel, control_sel],
         )
     )
-    # the rendered pixels of every visible image (a widget image gets a new blob: src for the same picture)
+    # the rendered pixels of every visible image (a widget image gets a new blob: src for the same picture),
+    # once each is decoded and painted, with the container at the same place in the viewport each time
+    # (a screenshot of a half-updated image, or one taken at another sub-pixel offset after operating a
+    # control scrolled the page, would differ from the last and make a dead control pass)
+    _pin(frame, container_sel)
+    frame.evaluate("""sel => Promise.all(Array.from(document.querySelectorAll(sel + ' img'))
+                         .map(i => i.decode().catch(() => null)))
+                       .then(() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r))))""",
+                   container_sel)
     imgs = frame.locator(container_sel + " img")
-    sig["pixels"] = [hashlib.sha1(imgs.nth(k).screenshot(animations="disabled")).hexdigest()
+    sig["pixels"] = [_pixels(imgs.nth(k))
                      for k in range(imgs.count()) if imgs.nth(k).is_visible()]
     return sig
 
@@ -545,7 +585,7 @@ def _operate_canvas(frame: Frame, c: dict) -> list[str]:
 
     def pixels():
         frame.wait_for_timeout(150)  # let the render after the last event reach the screen
-        return canvas.screenshot()
+        return _pixels(canvas)
 
     problems = []
     before = pixels()
@@ -785,7 +825,7 @@ def _watch(page: Page, problems: list[str]) -> None:
 
 def _canvas_pixels(frame: Frame, root: str) -> bytes:
     frame.wait_for_timeout(150)  # let the render after the last event reach the screen
-    return frame.locator(root + " canvas.mlab3d-canvas").screenshot()
+    return _pixels(frame.locator(root + " canvas.mlab3d-canvas"))
 
 
 def _exercise_view(frame: Frame, root: str, phi1_range=None, tol=0.0, wraps=False) -> tuple[list[str], set[str]]:
