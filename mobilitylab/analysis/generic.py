@@ -782,7 +782,11 @@ def _gauss_jordan(M: np.ndarray, ncols: int) -> tuple[np.ndarray, list[int], lis
         if cand.size == 0:
             continue
         i = int(cand[0])
-        M[i] = _mulmod(M[i], pow(int(M[i, c]), -1, PRIME))
+        inv = pow(int(M[i, c]), -1, PRIME)
+        q = (M[i].astype(np.float64) * (inv / _PF)).astype(np.int64)
+        M[i] *= inv                                    # wraps modulo 2^64, like q * p
+        M[i] -= q * PRIME
+        M[i] %= PRIME                                  # the pivot row, scaled to a leading 1
         f = M[:, c].copy()
         f[i] = 0
         nz = np.flatnonzero(f)
@@ -793,8 +797,7 @@ def _gauss_jordan(M: np.ndarray, ncols: int) -> tuple[np.ndarray, list[int], lis
             whole = 2 * nz.size > M.shape[0]        # most rows take part: update them all in place
             fz = f if whole else f[nz]              # (a row with f = 0 gets q = 0 and stays)
             t = np.multiply.outer(fz.astype(np.float64) * inv_p, row.astype(np.float64))
-            np.floor(t, out=t)
-            q = t.astype(np.int64)
+            q = t.astype(np.int64)                    # truncation: the floor, as t >= 0
             q *= PRIME
             prod = np.multiply.outer(fz, row)         # wraps modulo 2^64, like q
             prod -= q                                  # now exactly f * row - q p, in (-2p, 2p)
