@@ -48,11 +48,11 @@ from book_toc import toc_files
 
 CHROMIUM = Path("/usr/bin/chromium")
 if not CHROMIUM.exists():
-    pytest.skip(
-        "browser tests need Debian's Chromium at /usr/bin/chromium "
-        "(apt-get update && apt-get install -y chromium)",
-        allow_module_level=True,
-    )
+    _NO_CHROMIUM = ("browser tests need Debian's Chromium at /usr/bin/chromium "
+                    "(apt-get update && apt-get install -y chromium)")
+    if os.environ.get("MOBILITYLAB_HTML"):  # a built site was handed over to be tested (CI): not testing it fails
+        raise RuntimeError(_NO_CHROMIUM + "; MOBILITYLAB_HTML is set, so the site must be tested")
+    pytest.skip(_NO_CHROMIUM, allow_module_level=True)
 
 from playwright.sync_api import Browser, Frame, Page, sync_playwright  # noqa: E402
 from playwright.sync_api import TimeoutError as PlaywrightTimeoutError  # noqa: E402
