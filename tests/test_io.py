@@ -473,3 +473,32 @@ def test_top_level_messages_in_full():
     assert _error('{"joints": [{"type": "R", "bodies": ["a", "b"], "axle": 1}]}') == (
         "m.json: joint #1: unknown field 'axle' (allowed: name, type, bodies, point, axis, pitch, axes, normal, "
         "lines, twists)")
+
+
+def test_ground_and_name_from_the_file():
+    m = loads('{"joints": [{"type": "S", "bodies": ["a", "b"]}, {"type": "S", "bodies": ["b", "c"]}], "ground": "b"}')
+    assert m.ground == "b" and m.name == ""
+    assert loads('{"joints": [{"type": "S", "bodies": ["a", "b"]}]}').ground == "a"
+
+
+def test_json_depth_edge_cases():
+    # closing brackets step down by one: five empty lists before the deep one do not hide it
+    text = '{"joints": [' + "[], " * 5 + "[" * 31 + "]" * 31 + "]}"
+    assert _error(text) == "m.json: nested more than 32 deep"
+    assert _error("") == "m.json: malformed JSON at line 1, column 1: Expecting value"
+    # a lone surrogate outside any string (only possible through the API) is replaced, then refused as JSON
+    assert _error('{"joints": []} \ud800').startswith("m.json: malformed JSON at line 1, column 16: Extra data")
+
+
+def test_yaml_errors_without_a_mark_and_without_pyyaml(monkeypatch):
+    import sys
+
+    assert _error("joints: [\x07]\n", "yaml") == "m.yaml: malformed YAML"          # a reader error has no mark
+    monkeypatch.setitem(sys.modules, "yaml", None)                               # PyYAML not installed
+    assert _error("joints: []\n", "yaml") == "YAML files need PyYAML (pip install pyyaml)"
+
+
+def test_printable_escapes_only_what_is_not_printable():
+    from mobilitylab.core.io import printable
+
+    assert printable("café\tÅ\\x") == "café\\tÅ\\x"
