@@ -176,6 +176,8 @@ class SparseScaled:
                                 np.array([model.parent[y][1] for y in ys]),
                                 np.array([pairs[model.parent[y][1]].b == y for y in ys])))
         self._perm: dict[int, tuple] = {}
+        self._patterns: dict[str, tuple] = {}   # CSR patterns of J, C and A
+        self._power: np.ndarray | None = None    # dominant right singular vector of the last J
         self._ranks: dict = {}                   # rank decisions by configuration
         self._chord: tuple | None = None         # (slice, Jacobian, border) of the frozen-Jacobian steps
         self.nullity = 0                         # of the last configuration whose rank was taken
@@ -259,7 +261,6 @@ class SparseScaled:
 
     def eval(self, x: np.ndarray, jacobian: bool = True) -> tuple[np.ndarray, SparseJacobian | None]:
         """Scaled residual and the sparse Jacobian at ``x`` (dimensionless variables)."""
-        import scipy.sparse as sps
 
         model, motion, D = self.model, self.motion, self.D
         q = np.asarray(x, float) * self.vs
@@ -299,8 +300,8 @@ class SparseScaled:
             ls = np.concatenate([bl, al, cl])
             cs = np.concatenate([bc, ac, cc])
             vals = np.concatenate([vals_b, vals_a, chord_col]) * sc[None, :] * vs[cs][:, None]
-            J = sps.csr_matrix((vals.ravel(), ((D * ls[:, None] + rows).ravel(), np.repeat(cs, D))),
-                               shape=(model.nrows, model.nvars))
+            J = self._assemble("J", vals.ravel(), lambda: ((D * ls[:, None] + rows).ravel(), np.repeat(cs, D)),
+                               (model.nrows, model.nvars))
             # incidence form: unknowns (xi of bodies 1.., dx); tree rows C, chord rows A
             nt = len(self.tree_vars)
             Cr = [np.repeat(D * (self.tree_child - 1), D) + np.tile(rows, nt)]
@@ -318,9 +319,10 @@ class SparseScaled:
             ri.append(Cr[0].reshape(nt, D))
             ci.append(np.repeat(nxi + self.tree_vars, D).reshape(nt, D))
             vv.append(-cur * vs[self.tree_vars][:, None])
-            C = sps.csr_matrix((np.concatenate([v.ravel() for v in vv]),
-                                (np.concatenate([r.ravel() for r in ri]), np.concatenate([c.ravel() for c in ci]))),
-                               shape=(nxi, nxi + model.nvars))
+            C = self._assemble("C", np.concatenate([v.ravel() for v in vv]),
+                               lambda: (np.concatenate([r.ravel() for r in ri]),
+                                        np.concatenate([c.ravel() for c in ci])),
+                               (nxi, nxi + model.nvars))
             A = self._chord_rows(AdE, chord_col * vs[cc][:, None], nxi)
             return J, C, A
 
@@ -330,7 +332,6 @@ class SparseScaled:
 
     def _chord_rows(self, AdE: np.ndarray, chord_col: np.ndarray, nxi: int) -> Any:
         """Rows ``scale (xi_b - Ad_E xi_a + chord columns)`` of the incidence form."""
-        import scipy.sparse as sps
 
         model, D = self.model, self.D
         L = len(model.chords)
@@ -353,9 +354,31 @@ class SparseScaled:
         ri.append((D * cl)[:, None] + rows)
         ci.append(np.repeat(nxi + cc, D).reshape(-1, D))
         vv.append(chord_col * sc[None, :])
-        return sps.csr_matrix((np.concatenate([v.ravel() for v in vv]),
-                               (np.concatenate([r.ravel() for r in ri]), np.concatenate([c.ravel() for c in ci]))),
-                              shape=(model.nrows, nxi + model.nvars))
+        return self._assemble("A", np.concatenate([v.ravel() for v in vv]),
+                              lambda: (np.concatenate([r.ravel() for r in ri]),
+                                       np.concatenate([c.ravel() for c in ci])),
+                              (model.nrows, nxi + model.nvars))
+
+    def _assemble(self, name: str, vals: np.ndarray, index: Any, shape: tuple[int, int]) -> Any:
+        """CSR matrix of the entries ``vals`` (duplicates summed) at the positions ``index()``, whose
+        pattern is the same at every configuration: computed once, then only the values are summed."""
+        import scipy.sparse as sps
+
+        pat = self._patterns.get(name)
+        if pat is None:
+            r, c = (np.asarray(a, np.int64) for a in index())
+            order = np.lexsort((c, r))
+            rs, cs = r[order], c[order]
+            new = np.ones(len(rs), bool)
+            new[1:] = (rs[1:] != rs[:-1]) | (cs[1:] != cs[:-1])
+            dest = np.empty(len(r), np.int64)
+            dest[order] = np.cumsum(new) - 1
+            indptr = np.searchsorted(rs[new], np.arange(shape[0] + 1))
+            pat = (dest, cs[new].astype(np.int32), indptr.astype(np.int32), int(new.sum()))
+            self._patterns[name] = pat
+        dest, indices, indptr, nnz = pat
+        data = np.bincount(dest, weights=vals, minlength=nnz)
+        return sps.csr_matrix((data, indices, indptr), shape=shape)
 
     def forms(self, V: np.ndarray) -> np.ndarray:
         return self.model.second_order_forms(V * self.vs[:, None])
@@ -439,6 +462,37 @@ def smallest_singular_estimate(J: SparseJacobian, Zt: np.ndarray, seed: int = 0)
     return float(np.sqrt(best))
 
 
+WARM_POWER_STEPS = 8
+"""Power-iteration steps of the ``s_max`` estimate warm-started from the previous dominant vector."""
+
+
+def _smax_estimate(J: SparseJacobian) -> float:
+    """``s_max(J)`` from below, as :func:`~mobilitylab.core.linalg.sparse_norm_estimate` (the larger of
+    the largest column norm and a power iteration on ``J^T J``), the power iteration started from the
+    dominant vector of the previous estimate (:data:`WARM_POWER_STEPS` steps) once there is one."""
+    from mobilitylab.core.linalg import sparse_norm_estimate
+
+    M = J.J
+    v = J.owner._power
+    if v is None or v.shape[0] != M.shape[1]:
+        smax = sparse_norm_estimate(M)          # the seeded estimate, then warm vectors from it
+        v = np.random.default_rng(0).standard_normal(M.shape[1])
+        steps = WARM_POWER_STEPS
+    else:
+        smax, steps = 0.0, WARM_POWER_STEPS
+    col = float(np.sqrt(np.max(np.asarray(M.multiply(M).sum(axis=0)), initial=0.0)))
+    est = 0.0
+    for _ in range(steps):
+        y = M.T @ (M @ v)
+        ny = float(np.linalg.norm(y))
+        if ny == 0.0:
+            break
+        est = float(np.sqrt(ny / np.linalg.norm(v)))
+        v = y / ny
+    J.owner._power = v
+    return max(smax, est, col)
+
+
 def rank_null(J: SparseJacobian, hint: np.ndarray, rtol: float, seed: int = 0) -> tuple[int, np.ndarray, str]:
     """Rank and orthonormal null basis of ``J`` (module notes, "Rank and flexes").
 
@@ -446,10 +500,10 @@ def rank_null(J: SparseJacobian, hint: np.ndarray, rtol: float, seed: int = 0) -
     Returns ``(rank, N, how)`` with ``how`` ``"bordered"`` when the two tests decided, else
     ``"elimination"`` (:func:`~mobilitylab.core.linalg.sparse_factor`).
     """
-    from mobilitylab.core.linalg import sparse_factor, sparse_norm_estimate
+    from mobilitylab.core.linalg import sparse_factor
 
     n = J.shape[1]
-    smax = sparse_norm_estimate(J.J)
+    smax = _smax_estimate(J)
     tol = rtol * smax
     F = hint.shape[1]
     if smax > 0 and F < n:
