@@ -319,7 +319,7 @@ def test_carried_rows_reduced_or_not_give_one_answer(monkeypatch, seed):
     m = _random_spr_grid(6, seed)
     calls = []
     real = G._gauss_jordan
-    monkeypatch.setattr(G, "_gauss_jordan", lambda M, ncols: calls.append(ncols) or real(M, ncols))
+    monkeypatch.setattr(G, "_gauss_jordan", lambda M, ncols, **kw: calls.append(ncols) or real(M, ncols, **kw))
     answers = []
     for slack in (0.0, 0.5, 100.0):
         monkeypatch.setattr(G, "ROW_SLACK", slack)

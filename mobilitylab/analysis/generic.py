@@ -757,8 +757,9 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      (m(0, 1) - m(1, 0)) % PRIME], axis=-1)
 
 
-def _gauss_jordan(M: np.ndarray, ncols: int) -> tuple[np.ndarray, list[int], list[int]]:
-    """Gauss-Jordan elimination mod p on the first ``ncols`` columns of ``M`` (all rows reduced).
+def _gauss_jordan(M: np.ndarray, ncols: int, inplace: bool = False) -> tuple[np.ndarray, list[int], list[int]]:
+    """Gauss-Jordan elimination mod p on the first ``ncols`` columns of ``M`` (all rows reduced; ``M`` itself
+    if ``inplace``).
 
     Returns the reduced matrix, the pivot columns and the pivot rows (in pivot order).  Each
     pivot updates the rows that have a nonzero in its column, on the columns between the
@@ -770,7 +771,8 @@ def _gauss_jordan(M: np.ndarray, ncols: int) -> tuple[np.ndarray, list[int], lis
     >>> pcols, prows, R[1, :2].tolist(), (2 * int(R[1, 2])) % PRIME == PRIME - 1, R[2].tolist()
     ([0, 1], [0, 2], [0, 0], True, [0, 1, 5])
     """
-    M = M.copy()
+    if not inplace:
+        M = M.copy()
     used = np.zeros(M.shape[0], bool)
     pcols: list[int] = []
     prows: list[int] = []
@@ -1000,13 +1002,12 @@ def _frontal(mechanism: Mechanism, Ws: list[np.ndarray], order: list[str],
             steps.append((p, [], np.zeros((0, D * width), np.int64), width))
             carried = np.zeros((0, 0), np.int64)
             continue
-        R, pcols, prows = _gauss_jordan(block, D)
+        R, pcols, prows = _gauss_jordan(block, D, inplace=True)
         rank += len(pcols)
         steps.append((p, pcols, R[prows], width))
-        rest = np.ones(R.shape[0], bool)
-        rest[prows] = False
-        carried = R[rest][:, D:]
-        carried = carried[np.any(carried != 0, axis=1)]
+        keep = np.any(R[:, D:], axis=1)              # the rows left for the next bodies (not zero)
+        keep[prows] = False
+        carried = R[keep, D:]
         if carried.shape[0] > carried.shape[1] * (1 + ROW_SLACK):   # dependent rows: keep a basis
             Rc, _, pr = _gauss_jordan(carried, carried.shape[1])
             carried = Rc[pr]
