@@ -156,9 +156,11 @@ class SparseFactor:
     tol
         The absolute tolerance used: ``rtol`` times the estimate of ``s_max``.
     steps
-        For each eliminated group, in order: its columns, the right singular
-        vectors and singular values of its pivots, the pivot rows' entries in the
-        later columns and those columns, and the free directions of the group.
+        For each step (one group; with ``supernodal=True`` one merged chain of
+        groups), in order: its columns, ``solve`` (the inverse of its pivots, so
+        that ``x_step = solve @ (-X @ x_later) + free @ z``), the pivot rows'
+        entries ``X`` in the later columns, those later columns, and ``free``, the
+        free directions of the step.
     pivots
         With ``pivot_columns=True``: the columns chosen as pivots (a set of
         ``rank`` linearly independent columns); otherwise empty.
