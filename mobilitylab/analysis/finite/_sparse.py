@@ -223,6 +223,21 @@ class SparseScaled:
             within = np.arange(int(fk.sum())) - np.repeat(np.cumsum(fk) - fk, fk)
             return np.full(int(fk.sum()), l), np.repeat(start[ks], fk) + within
 
+        L = len(model._paths)
+        if L and np.all(f == 1):                 # one variable per joint: the paths are the columns
+            from itertools import chain
+
+            def flat(paths: list) -> tuple[np.ndarray, np.ndarray]:
+                lens = np.fromiter((len(p) for p in paths), int, count=L)
+                ks = np.fromiter(chain.from_iterable(paths), int, count=int(lens.sum()))
+                return np.repeat(np.arange(L), lens), start[ks]
+
+            self.pb = flat([pb for pb, _ in model._paths])
+            self.pa = flat([pa for _, pa in model._paths])
+            self.ch = flat([[c] for c in model.chords])
+            self.chord_a = np.array([self.index[pairs[c].a] for c in model.chords], int)
+            self.chord_b = np.array([self.index[pairs[c].b] for c in model.chords], int)
+            return
         sides = {"b": [], "a": [], "c": []}
         for l, (path_b, path_a) in enumerate(model._paths):
             sides["b"].append(expand(path_b, l))
