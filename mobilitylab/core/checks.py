@@ -14,6 +14,7 @@ mobilitylab.core.errors.MechanismError: joint 'A': field 'pitch' must be a numbe
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -52,7 +53,7 @@ def check_unit(value: Any, size: int, where: str, field_name: str) -> np.ndarray
     array([0.6, 0.8])
     """
     arr = check_vector(value, size, where, field_name)
-    norm = float(np.linalg.norm(arr))
+    norm = math.sqrt(float(arr @ arr))             # np.linalg.norm's own formula, without its overhead
     if norm == 0.0:
         raise MechanismError(f"{where}: field {field_name!r} must not be the zero vector")
     return arr / norm

@@ -35,6 +35,7 @@ from mobilitylab.core.linalg import numerical_rank
 from mobilitylab.core.screws import (
     planar_revolute_twist,
     twist_from_line,
+    twist_of_unit_line,
     twists_reciprocal_to,
     wrench_from_line,
 )
@@ -178,7 +179,7 @@ def _axis(joint: Any, where: str, size: int = 3) -> np.ndarray:
 
 
 def _revolute(joint: Any, where: str, center: np.ndarray) -> np.ndarray:
-    return twist_from_line(_point(joint, where), _axis(joint, where))[None, :]
+    return twist_of_unit_line(_point(joint, where), _axis(joint, where))[None, :]
 
 
 def _prismatic(joint: Any, where: str, center: np.ndarray) -> np.ndarray:
@@ -187,7 +188,7 @@ def _prismatic(joint: Any, where: str, center: np.ndarray) -> np.ndarray:
 
 def _helical(joint: Any, where: str, center: np.ndarray) -> np.ndarray:
     pitch = check_number(joint.pitch, where, "pitch")
-    return twist_from_line(_point(joint, where), _axis(joint, where), pitch=pitch)[None, :]
+    return twist_of_unit_line(_point(joint, where), _axis(joint, where), pitch)[None, :]
 
 
 def _cylindrical(joint: Any, where: str, center: np.ndarray) -> np.ndarray:

@@ -81,10 +81,26 @@ def plucker_from_point_direction(point: Sequence[float], direction: Sequence[flo
     norm = np.linalg.norm(n)
     if norm == 0:
         raise MechanismError("direction of a line must not be the zero vector")
-    n = n / norm
+    return twist_of_unit_line(r, n / norm)
+
+
+def twist_of_unit_line(r: np.ndarray, n: np.ndarray, pitch: float = 0.0) -> np.ndarray:
+    """``(n, r x n + pitch n)`` for a point ``r`` and a unit direction ``n`` that are already checked.
+
+    The one formula behind :func:`plucker_from_point_direction` and :func:`twist_from_line`, for
+    callers that have checked their input (float arrays of 3 finite numbers, ``|n| = 1``; nothing is
+    checked or normalised here).  ``pitch = 0`` gives the line's Plücker coordinates; ``pitch = inf``
+    is not accepted (a translation is ``(0, n)``).
+
+    >>> twist_of_unit_line(np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0]), pitch=2.0)
+    array([ 1.,  0.,  0.,  2.,  0., -1.])
+    """
     # r x n written out: np.cross costs ten times more for one pair of 3-vectors (a patch builds 10^4 lines)
-    return np.array([n[0], n[1], n[2], r[1] * n[2] - r[2] * n[1], r[2] * n[0] - r[0] * n[2],
-                     r[0] * n[1] - r[1] * n[0]]) + 0.0
+    n0, n1, n2 = float(n[0]), float(n[1]), float(n[2])
+    r0, r1, r2 = float(r[0]), float(r[1]), float(r[2])
+    h = float(pitch)
+    return np.array([n0, n1, n2, r1 * n2 - r2 * n1 + h * n0, r2 * n0 - r0 * n2 + h * n1,
+                     r0 * n1 - r1 * n0 + h * n2]) + 0.0
 
 
 def point_direction_from_plucker(line: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
