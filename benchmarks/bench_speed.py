@@ -158,9 +158,26 @@ def have_pyrigi() -> bool:
     return importlib.util.find_spec("pyrigi") is not None
 
 
+def compile_sources() -> None:
+    """Write the bytecode of ``mobilitylab`` once, as an installation does (``pip`` compiles what it installs).
+
+    Every measured process then reads the cached bytecode, like the peer's installed package, instead of
+    compiling the checkout's sources again (which costs about 0.1 s per process where
+    ``PYTHONDONTWRITEBYTECODE`` is set, as in some sandboxes and CI images).
+    """
+    import compileall
+
+    compileall.compile_dir(str(ROOT / "mobilitylab"), quiet=1)
+
+
 def process(code: str, repeat: int = 3, timeout: float = 900.0, argv: list[str] | None = None) -> dict[str, Any]:
-    """Best wall time of ``repeat`` fresh processes running ``code`` (or ``argv``), with what it printed."""
+    """Best wall time of ``repeat`` fresh processes running ``code`` (or ``argv``), with what it printed.
+
+    The processes get one BLAS thread (:data:`BLAS_ENV`) and use cached bytecode (:func:`compile_sources`;
+    ``PYTHONDONTWRITEBYTECODE`` is removed from their environment).
+    """
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), **BLAS_ENV)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     cmd = argv if argv is not None else [sys.executable, "-c", code + TAIL]
     best, out = float("inf"), {}
     for _ in range(repeat):
@@ -182,6 +199,7 @@ def process(code: str, repeat: int = 3, timeout: float = 900.0, argv: list[str] 
 def run(quick: bool = False, repeat: int | None = None, only: set[str] | None = None) -> dict[str, Any]:
     """Measure every goal (or the records named in ``only``); returns a JSON-ready dict (``goal_met`` per record)."""
     rep = repeat or (1 if quick else 2)
+    compile_sources()
     size = (lambda full, small: small) if quick else (lambda full, small: full)
     peer = have_pyrigi()
     if not peer:
@@ -191,7 +209,7 @@ def run(quick: bool = False, repeat: int | None = None, only: set[str] | None = 
         "date": date.today().isoformat(),
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
         "load_average_before": os.getloadavg()[0],
-        "method": f"whole processes, best of {rep} (the peer: one run), environment {BLAS_ENV}",
+        "method": f"whole processes, best of {rep} (the peer: one run), environment {BLAS_ENV}, cached bytecode",
         "records": {},
     }
     rec = res["records"]
