@@ -86,7 +86,7 @@ def test_both_paths_agree_on_the_catalogue():
     assert {"rigid", "shaky", "mobile", "singular"} <= verdicts
 
 
-@pytest.mark.parametrize("n", [3, 4, 5])
+@pytest.mark.parametrize("n", [3, 4, 5, 8])
 def test_both_paths_agree_on_folded_patches(n):
     verdict, s = _same(T.patch_mechanism(T.folded_patch(T.DEFAULT_QUAD, n, n, 0.6).vertices))
     assert (s.mobility, verdict) == (1, "mobile")

@@ -273,9 +273,11 @@ between two balls) are left out of every verdict and reported on their own (modu
 MAX_DENSE_ENTRIES = 20_000_000
 """Largest dense matrix (numbers, about 160 MB) that the finite analysis of one loop part allocates."""
 
-SPARSE_ENTRIES = 400_000
+SPARSE_ENTRIES = 20_000
 """Above this many Jacobian entries (loop equations times joint variables) of a loop part,
-``method="auto"`` takes the sparse path (:mod:`mobilitylab.analysis.finite._sparse`)."""
+``method="auto"`` takes the sparse path (:mod:`mobilitylab.analysis.finite._sparse`).  The catalogue
+(at most 1,260) and the book's patches (up to 6 x 6 tiles, 9,000) stay dense; from about 6 x 6
+tiles on the sparse path is the faster (8 x 8: 0.34 s against 1.3 s of CPU, 12 x 12: 0.5 s against 4 s)."""
 
 # the pieces (defined after the constants above, which they import)
 from mobilitylab.analysis.finite import _numerics, _second_order  # noqa: E402, F401
