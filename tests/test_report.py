@@ -210,6 +210,8 @@ def test_idle_words(changes, expected):
     ({"grubler": 0, "instantaneous": 3, "defect": 0, "finite": 1, "verdict": "shaky"},
      "F = 1 (finite mobility: shaky, 2 first-order motions that do not extend; Grübler's count is right: no "
      "dependent constraints)"),
+    ({"instantaneous": 2, "finite": 1, "verdict": "shaky"},
+     "F = 1 (finite mobility: shaky, 1 first-order motion that does not extend)"),
     ({"instantaneous": 1, "finite": 1, "verdict": "shaky (x)"}, "F = 1 (finite mobility: shaky)"),
     ({"finite": 1, "verdict": "shaky (x)"}, "F = 1 (finite mobility: shaky)"),
     ({"instantaneous": 2, "finite": 1, "verdict": "singular (rank drops)"},
