@@ -343,3 +343,26 @@ def test_idle_freedoms_of_the_sps_platform_by_name():
     r = analyze(build("Stewart platform (SPS legs)"), only=["idle"])
     assert r["idle"] == 6 and r["instantaneous"] is None and r["finite"] is None
     assert sum(r["idle_bodies"].values()) == 6 and len(r["idle_bodies"]) == 6
+
+
+def test_unknown_analysis_message_in_full():
+    with pytest.raises(MechanismError) as err:
+        analyze(build("planar four-bar"), only=["rank"])
+    assert str(err.value) == ("unknown analysis 'rank' in --only (choose from counts, grubler, generic, "
+                              "instantaneous, idle, finite)")
+
+
+def test_self_stresses_keep_twelve_digits():
+    """The shaky truss carries one self-stress with forces of many sizes: analyze gives them to 1e-12."""
+    from mobilitylab.mechanisms.truss import shaky_truss
+
+    m = shaky_truss()
+    (raw,) = instantaneous_mobility(m).self_stresses
+    (given,) = analyze(m, only=["instantaneous"])["self_stresses"]
+    assert set(given) <= set(raw)
+    for key, v in raw.items():
+        if key in given:
+            assert max(abs(a - b) for a, b in zip(given[key], v)) <= 5e-13, key
+        else:
+            assert max(abs(x) for x in v) <= 1e-9, key              # a joint that carries nothing is left out
+    assert any(abs(x) not in (0.0, 1.0) for v in given.values() for x in v)     # not all zeros and ones
