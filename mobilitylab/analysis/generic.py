@@ -778,27 +778,29 @@ def _gauss_jordan(M: np.ndarray, ncols: int, inplace: bool = False) -> tuple[np.
     prows: list[int] = []
     inv_p = 1.0 / _PF
     for c in range(ncols):
-        cand = np.flatnonzero(M[:, c])
-        if pcols:
-            cand = cand[~used[cand]]
+        nz = np.flatnonzero(M[:, c])
+        cand = nz[~used[nz]] if pcols else nz
         if cand.size == 0:
             continue
         i = int(cand[0])
+        live = np.flatnonzero(M[i])                    # scaling keeps the zeros of the pivot row
+        lo, hi = int(live[0]), int(live[-1]) + 1
+        row = M[i, lo:hi]
         inv = pow(int(M[i, c]), -1, PRIME)
-        q = (M[i].astype(np.float64) * (inv / _PF)).astype(np.int64)
-        M[i] *= inv                                    # wraps modulo 2^64, like q * p
-        M[i] -= q * PRIME
-        M[i] %= PRIME                                  # the pivot row, scaled to a leading 1
-        f = M[:, c].copy()
-        f[i] = 0
-        nz = np.flatnonzero(f)
+        q = (row * (inv / _PF)).astype(np.int64)
+        row *= inv                                     # wraps modulo 2^64, like q * p
+        q *= PRIME
+        row -= q
+        row %= PRIME                                   # the pivot row, scaled to a leading 1
+        nz = nz[nz != i]
         if nz.size:
-            live = np.flatnonzero(M[i])
-            lo, hi = int(live[0]), int(live[-1]) + 1
-            row = M[i, lo:hi]
             whole = 2 * nz.size > M.shape[0]        # most rows take part: update them all in place
-            fz = f if whole else f[nz]              # (a row with f = 0 gets q = 0 and stays)
-            t = np.multiply.outer(fz.astype(np.float64) * inv_p, row.astype(np.float64))
+            if whole:
+                fz = M[:, c].copy()                 # (a row with f = 0 gets q = 0 and stays)
+                fz[i] = 0
+            else:
+                fz = M[nz, c]
+            t = np.multiply.outer(fz * inv_p, row)   # float64
             q = t.astype(np.int64)                    # truncation: the floor, as t >= 0
             q *= PRIME
             prod = np.multiply.outer(fz, row)         # wraps modulo 2^64, like q
