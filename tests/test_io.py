@@ -387,8 +387,8 @@ def test_read_errors_name_the_file_and_the_reason(tmp_path, monkeypatch):
 
 def test_large_files_are_read_in_chunks(tmp_path):
     f = tmp_path / "big.json"
-    pad = "x" * (3 * 2 ** 20 + 17)                                 # three and a bit chunks of 1 MiB
-    f.write_text('{"description": "' + pad + '", "name": "big", "joints": [{"type": "S", "bodies": ["a", "b"]}]}')
+    pad = " " * (3 * 2 ** 20 + 17)                                 # three and a bit chunks of 1 MiB of blanks:
+    f.write_text('{"name": "big",' + pad + '"joints": [{"type": "S", "bodies": ["a", "b"]}]}')   # joined as is
     assert load(f).name == "big"
 
 
@@ -502,3 +502,9 @@ def test_printable_escapes_only_what_is_not_printable():
     from mobilitylab.core.io import printable
 
     assert printable("café\tÅ\\x") == "café\\tÅ\\x"
+
+
+def test_text_without_a_source_is_named_string():
+    with pytest.raises(MechanismFileError) as err:
+        loads("{")
+    assert str(err.value).startswith("<string>: malformed JSON at line 1, column 2")
