@@ -140,3 +140,71 @@ def test_rank_and_null_space_edges():
     assert rank_and_null_space([[Fraction(1), Fraction(2)], [Fraction(2), Fraction(4)]])[0] == 1
     M = np.diag([1.0, 3e-9])
     assert null_space(M).shape == (0, 2) and null_space(M, rtol=1e-8).shape == (1, 2)
+
+
+def test_unit_of_fractions_is_a_float_vector():
+    from fractions import Fraction
+
+    u = unit([Fraction(3), Fraction(4)])
+    assert u.dtype == np.float64 and u.tolist() == [0.6, 0.8]
+
+
+def test_sparse_zero_column_is_not_a_pivot_even_at_rtol_zero():
+    """rtol = 0: a singular value exactly 0 (a column of zeros in a group) is not counted (``>``, not ``>=``)."""
+    import scipy.sparse as sps
+
+    from mobilitylab.core.linalg import sparse_factor
+
+    M = sps.csr_matrix(np.array([[1.0, 0.0], [2.0, 0.0], [0.0, 0.0]]))
+    for pivot in (False, True):
+        f = sparse_factor(M, np.array([0, 0]), rtol=0.0, pivot_columns=pivot)
+        assert (f.rank, f.tol) == (1, 0.0)
+        assert np.allclose(np.abs(f.null_space().ravel()), [0.0, 1.0])
+
+
+def test_sparse_factor_follows_the_given_order():
+    import scipy.sparse as sps
+
+    from mobilitylab.core.linalg import sparse_factor
+
+    f = sparse_factor(sps.csr_matrix(np.eye(4)), order=np.array([3, 1, 0, 2]))
+    assert [st[0].tolist() for st in f.steps] == [[3], [1], [0], [2]] and f.rank == 4
+
+
+def test_null_vectors_are_the_chosen_columns_of_the_null_space():
+    """All ids at once and one at a time, on random sparse matrices; the basis checked against the SVD's rank."""
+    import scipy.sparse as sps
+
+    from mobilitylab.core.linalg import sparse_factor
+
+    checked = 0
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        A = sps.random(12, 18, density=0.2, random_state=rng).toarray()
+        A[:, -1] = A[:, 0] + A[:, 1]
+        f = sparse_factor(sps.csr_matrix(A), rng.integers(0, 6, size=18), pivot_columns=bool(seed % 2),
+                          supernodal=seed >= 3)
+        k = 18 - numerical_rank(A)
+        assert f.nullity == k
+        N = f.null_vectors(np.arange(k))
+        assert np.abs(A @ N).max() < 1e-10 and numerical_rank(N) == k
+        assert np.allclose(N, f.null_space())
+        for i in (0, k - 1):
+            assert np.allclose(f.null_vectors([i])[:, 0], N[:, i])
+        checked += 1
+    assert checked == 6
+
+
+def test_elimination_order_and_supernodes_edges():
+    """No columns at all; a matrix whose last row is empty (the row count must come from the matrix)."""
+    import scipy.sparse as sps
+
+    from mobilitylab.core.linalg import elimination_order, supernodes
+
+    empty = sps.csr_matrix((0, 0))
+    assert elimination_order(empty, np.zeros(0, int)).tolist() == []
+    g, o = supernodes(empty, np.zeros(0, int))
+    assert g.tolist() == [] and o.tolist() == []
+    path = sps.csr_matrix(np.vstack([np.eye(6) + np.eye(6, k=1), np.zeros(6)]))
+    g, o = supernodes(path, np.arange(6))
+    assert g.tolist() == [0] * 6 and o.tolist() == [0]

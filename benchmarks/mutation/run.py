@@ -43,7 +43,10 @@ HERE = Path(__file__).resolve().parent
 
 #: module (under mobilitylab/) -> its own unit tests
 MODULES: dict[str, list[str]] = {
-    "core/linalg.py": ["tests/test_linalg.py"],
+    "core/linalg.py": ["tests/test_linalg.py", *(f"tests/test_instantaneous.py::test_{t}" for t in (  # its sparse tests
+        "sparse_factor_rank_and_null_space_match_the_svd",
+        "supernodes_merge_chains_of_the_elimination_tree_and_keep_the_results",
+        "sparse_motions_that_contradict_the_rank_are_refused", "sparse_self_stresses_and_dependent_rows_are_right"))],
     "core/checks.py": ["tests/test_checks.py"],
     "core/kinematics.py": ["tests/test_kinematics.py"],
     "core/screws.py": ["tests/test_screws.py"],
