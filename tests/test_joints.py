@@ -205,6 +205,8 @@ def test_messages_of_the_registry():
         "joint #1: the two 'axes' of a universal joint must not be parallel")
     assert _message("spatial", "U", point=(0, 0, 0), axes=[(1, 0, 0), (0, 0, 0)]) == (
         "joint #1: field 'axes[1]' must not be the zero vector")
+    assert _message("spatial", "U", point=(0, 0, 0), axes=[(0, 0, 0), (1, 0, 0)]) == (
+        "joint #1: field 'axes[0]' must not be the zero vector")
     assert _message("spatial", "lines", lines=[{"point": (0, 0, 0), "direction": (1, 0, 0), "x": 1, "a": 2}]) == (
         "joint #1: field 'lines[0]' has unknown key 'a' (a line has 'point' and 'direction')")
     assert _message("spatial", "lines", lines=[{"direction": (1, 0, 0)}]) == (
@@ -333,3 +335,12 @@ def test_moved_geometry_by_hand():
     R = rotation([0, 0, 1], np.pi / 2)
     assert moved(sph, "spherical", [R], center=(1, 0, 0)) == {"point": [1, 1, 0], "axis": [0, 1, 0]}
     assert moved(Joint("R", ("a", "b"), axis=(1, 0, 0)), "spherical", [R]) == {"axis": [0, 1, 0]}   # no point
+
+
+@pytest.mark.parametrize("motion, kind", ENTRIES, ids=IDS)
+def test_a_bad_value_of_every_field_names_the_joint_and_the_field(motion: str, kind: str) -> None:
+    for name in ROWS[(motion, kind)]:
+        geometry = dict(ROWS[(motion, kind)], **{name: "bad"})
+        with pytest.raises(MechanismError) as err:
+            Mechanism([Joint(kind, ("g", "b"), name="J", **geometry)], motion=motion)
+        assert str(err.value).startswith(f"joint 'J' (#1): field '{name}' must "), (kind, name, str(err.value))
