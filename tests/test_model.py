@@ -229,3 +229,22 @@ def test_repr_and_topology():
     assert repr(_triangle()) == "Mechanism(planar, n=3, m=3, sum_f=3, ground='a')"
     assert Joint("R", ["a", "b"]).bodies == ("a", "b")
     assert Joint("R", ("a", "b"), point=(0, 0), pitch=0.0).geometry() == {"point": (0, 0), "pitch": 0.0}
+
+
+def test_copies_keep_the_centre_the_ground_and_the_body_order():
+    from mobilitylab.core.model import relabel
+
+    c = (1.0, -2.0, 0.5)
+    m = Mechanism([Joint("R", (f"b{i}", f"b{(i + 1) % 3}"), name=f"J{i}", axis=u, point=np.add(c, u))
+                   for i, u in enumerate([(0, 0, 1), (1, 0, 1), (0, 1, 1)])], motion="spherical", center=c,
+                  ground="b1", bodies=["b2", "b0", "b1"])
+    for copy in (m.with_ground("b2"), m.without("J0"), relabel(m, name="x")):
+        assert copy.center.tolist() == [1.0, -2.0, 0.5]
+    assert m.with_ground("b2").bodies == ["b2", "b0", "b1"]
+    assert m.without("J0").ground == "b1" and relabel(m, name="x").ground == "b1"
+
+
+def test_length_scale_below_one_is_kept():
+    small = Mechanism([R("a", "b", (0, 0)), R("b", "c", (0.2, 0)), R("c", "d", (0.2, 0.2)), R("d", "a", (0, 0.2))],
+                      motion="planar")
+    assert small.length_scale() == pytest.approx(0.1 * np.sqrt(2))
