@@ -333,3 +333,95 @@ def test_reduced_equations_have_the_self_stresses_and_name_dependent_rows_of_the
     assert len(r.dependent_rows) == s == len(set(r.dependent_rows))
     keep = [i for i, nm in enumerate(names) if nm not in set(r.dependent_rows)]
     assert numerical_rank(E[keep]) == numerical_rank(E) == len(keep)
+
+
+def test_loop_rows_are_named_from_loop_one():
+    assert loop_system(build("planar four-bar")).row_names == [
+        f"loop 1 (closed by joint 'C' (#3)): {c}" for c in ("w", "vx", "vy")]
+
+
+def test_sparse_self_stresses_by_index_are_independent_and_scaled_to_one():
+    """Three self-stresses (the dense path's count) asked for one at a time before any iteration:
+    independent, the largest component of each exactly 1, negative indices from the end."""
+    m = build("planar four-bar as spatial")
+    r = instantaneous_mobility(m, method="sparse")
+    assert r.method == "sparse"
+    dense = instantaneous_mobility(m, method="dense")
+    n = len(dense.self_stresses)
+    assert n == 3 == len(r.self_stresses)
+    one_by_one = [r.self_stresses[i] for i in range(n)]
+    vectors = np.array([np.concatenate([s[p.key] for p in m.pairs]) for s in one_by_one])
+    assert numerical_rank(vectors) == n
+    for s in one_by_one + list(dense.self_stresses):
+        assert max(np.abs(v).max() for v in s.values()) == pytest.approx(1.0, abs=1e-12)
+    last = instantaneous_mobility(m, method="sparse").self_stresses[-1]
+    assert all(np.allclose(last[k], one_by_one[-1][k]) for k in last)
+
+
+def test_joint_equations_hold_for_a_body_turning_about_its_joint():
+    """One revolute: the body's twist equals the joint's scaled twist times the rate, t_a - S^T q = 0."""
+    from mobilitylab.analysis.instantaneous import joint_equations, scale_vector
+
+    m = Mechanism([Joint("R", ("g", "a"), point=(1.0, 2.0))], motion="planar")
+    scale = scale_vector(m)
+    E = joint_equations(m, scale).T.toarray()                 # (3 equations, 3 body twist + 1 rate)
+    x = np.concatenate([m.pairs[0].twists[0] * scale, [1.0]])
+    assert E.shape == (3, 4) and np.abs(E @ x).max() < 1e-12
+    assert np.abs(E @ np.concatenate([m.pairs[0].twists[0] * scale, [-1.0]])).max() > 0.1
+
+
+@pytest.mark.parametrize("method", ["dense", "sparse"])
+def test_a_welded_joint_and_a_free_joint(method):
+    """A revolute to ground, a weld (six lines, f = 0), then a body on a free joint (six twists, f = 6),
+    listed last: a tree, so mobility 1 + 6 = 7; the welded pair turns about the revolute with the last
+    body standing still (one idle freedom)."""
+    rng = np.random.default_rng(0)
+    lines = [(rng.normal(size=3).tolist(), rng.normal(size=3).tolist()) for _ in range(6)]
+    m = Mechanism([Joint("R", ("g", "a"), point=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0)),
+                   Joint("lines", ("a", "w"), lines=lines), Joint("twists", ("w", "z"), twists=np.eye(6).tolist())])
+    r = instantaneous_mobility(m, method=method)
+    assert (r.mobility, r.rank, r.defect, r.idle) == (7, 0, 0, 1)
+    assert r.motions.shape == (7, 7) and numerical_rank(r.motions) == 7
+
+
+def test_idle_count_does_not_depend_on_the_order_the_joints_are_listed():
+    """A chain of ball joints listed from its middle: the runs of two-joint bodies are the same."""
+    rng = np.random.default_rng(4)
+    n = 7
+    joints = [Joint("S", (f"b{i}", f"b{i + 1}"), point=rng.normal(size=3)) for i in range(n)]
+    joints.append(Joint("R", (f"b{n}", "b0"), point=rng.normal(size=3), axis=rng.normal(size=3)))
+    natural = instantaneous_mobility(Mechanism(joints)).idle
+    middle = instantaneous_mobility(Mechanism(joints[3:] + joints[:3], ground="b0")).idle
+    assert natural == middle == _idle_reference(Mechanism(joints))
+
+
+def test_method_choice_and_forwarded_options(monkeypatch):
+    import mobilitylab.analysis.instantaneous as inst
+    from mobilitylab.core.errors import MechanismError
+
+    m = build("planar four-bar")
+    with pytest.raises(MechanismError, match="method must be 'auto', 'dense' or 'sparse', got 'qr'"):
+        instantaneous_mobility(m, method="qr")
+    assert instantaneous_mobility(m).method == "dense"
+    monkeypatch.setattr(inst, "DENSE_MAX_ENTRIES", 3 * m.loops * m.sum_f - 1)     # just below this loop matrix
+    r = instantaneous_mobility(m)
+    assert r.method == "sparse" and r.mobility == 1
+    assert instantaneous_mobility(m, method="sparse", self_stress=False).self_stresses is None
+
+
+def test_dense_spatial_self_stresses_are_force_moment_pairs():
+    m = build("planar four-bar as spatial")
+    _check_stresses(m, instantaneous_mobility(m, method="dense").self_stresses)
+
+
+@pytest.mark.parametrize("method", ["dense", "sparse"])
+def test_a_weld_in_a_loop_of_two_parallel_hinges(method):
+    """Ground, two bodies welded together (six lines), hinged to ground on two distinct parallel axes: no
+    motion; Gruebler 6 (3 - 1) - (5 + 6 + 5) = -4, so four self-stresses (defect 4)."""
+    rng = np.random.default_rng(1)
+    lines = [(rng.normal(size=3).tolist(), rng.normal(size=3).tolist()) for _ in range(6)]
+    m = Mechanism([Joint("R", ("g", "a"), point=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0)),
+                   Joint("lines", ("a", "w"), lines=lines),
+                   Joint("R", ("w", "g"), point=(1.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0))])
+    r = instantaneous_mobility(m, method=method)
+    assert (r.mobility, r.grubler, r.defect, len(r.self_stresses)) == (0, -4, 4, 4)
