@@ -41,6 +41,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 
+FINITE_TESTS = ["tests/test_finite.py", "tests/test_finite_verdicts.py", "tests/test_finite_sparse.py"]
+
 #: module (under mobilitylab/) -> its own unit tests
 MODULES: dict[str, list[str]] = {
     "core/linalg.py": ["tests/test_linalg.py", *(f"tests/test_instantaneous.py::test_{t}" for t in (  # its sparse tests
@@ -59,7 +61,14 @@ MODULES: dict[str, list[str]] = {
     "analysis/report.py": ["tests/test_report.py", "tests/test_analysis.py", "tests/test_cli.py"],
     "analysis/framework.py": ["tests/test_truss.py"],
     "analysis/poles.py": ["tests/test_poles.py"],
-    "analysis/finite.py": ["tests/test_finite.py", "tests/test_finite_verdicts.py"],
+    "analysis/finite/__init__.py": FINITE_TESTS,
+    "analysis/finite/_batch.py": FINITE_TESTS,
+    "analysis/finite/_decide.py": FINITE_TESTS,
+    "analysis/finite/_model.py": FINITE_TESTS,
+    "analysis/finite/_motion.py": FINITE_TESTS,
+    "analysis/finite/_numerics.py": FINITE_TESTS,
+    "analysis/finite/_second_order.py": FINITE_TESTS,
+    "analysis/finite/_sparse.py": FINITE_TESTS,
 }
 
 PYPROJECT = """[tool.mutmut]
