@@ -87,3 +87,20 @@ def test_check_vector3_and_screw():
     assert refused(check_screw, [1] * 5) == ("screw must be 6 finite numbers (first part, second part), "
                                              "got shape (5,)")
     assert refused(check_screw, [1, 1, 1, 1, 1, np.inf], "wrench W").startswith("wrench W must be 6 finite")
+
+
+def test_check_vector_names_an_integer_beyond_the_float_range():
+    """10**400 cannot become a float (numpy raises OverflowError): a one-line error naming the field."""
+    with pytest.raises(MechanismError, match=r"joint #1: field 'point' has a value beyond the float range"):
+        check_vector([10**400, 0, 0], 3, "joint #1", "point")
+    assert check_vector([10**300, 0, 0], 3, "joint #1", "point")[0] == 1e300
+
+
+def test_check_vector_finds_a_non_finite_value_in_any_position():
+    for k in range(3):
+        for bad in (np.inf, -np.inf, np.nan):
+            v = [1.0, 2.0, 3.0]
+            v[k] = bad
+            with pytest.raises(MechanismError, match="non-finite"):
+                check_vector(v, 3, "joint #1", "point")
+    assert check_vector([1e308, 1e308, -1e308], 3, "joint #1", "point").tolist() == [1e308, 1e308, -1e308]

@@ -36,12 +36,14 @@ def check_vector(value: Any, size: int, where: str, field_name: str) -> np.ndarr
         raise MechanismError(f"{where}: field {field_name!r} must be a list of {size} numbers")
     try:
         arr = np.asarray(value, dtype=float)
+    except OverflowError:                          # an integer beyond the float range
+        raise MechanismError(f"{where}: field {field_name!r} has a value beyond the float range") from None
     except (TypeError, ValueError):
         raise MechanismError(f"{where}: field {field_name!r} must be a list of {size} numbers") from None
     if arr.shape != (size,):
         got = f"{arr.shape[0]} coordinates" if arr.ndim == 1 else f"shape {arr.shape}"
         raise MechanismError(f"{where}: field {field_name!r} must have {size} coordinates, got {got}")
-    if not np.isfinite(arr).all():
+    if not all(map(math.isfinite, arr.tolist())):  # a few numbers: cheaper than np.isfinite(arr).all()
         raise MechanismError(f"{where}: field {field_name!r} has a non-finite value")
     return arr
 
