@@ -643,7 +643,7 @@ def pin_framework(mechanism: Mechanism) -> tuple[int, list[list[int]], list[list
 
     Every joint is one pin (a vertex); a body with ``k >= 2`` pins becomes ``2 k - 3`` bars
     on them, a fan ``q1 q2, q1 qi, q2 qi`` that is rigid for generic points.  Returns the
-    number of pins, each body's pins (joint indices, in :attr:`Mechanism.bodies` order)
+    number of pins, each body's pins (joint indices, in ``Mechanism.bodies`` order)
     and, per pin ``v`` in a breadth-first order, the other ends of the bars that join
     ``v`` to pins earlier in that order (grouped two by two where one body gave them).
 

@@ -153,7 +153,7 @@ flex whose obstruction is of high order with a small coefficient: its residual
 The sparse path
 ---------------
 Above :data:`SPARSE_ENTRIES` Jacobian entries (or with ``method="sparse"``) the same steps
-run on sparse linear algebra (:mod:`mobilitylab.analysis.finite._sparse`): batched
+run on sparse linear algebra (``mobilitylab.analysis.finite._sparse``): batched
 evaluation and a sparse Jacobian; exact Gauss-Newton steps (the dense ``lstsq``'s, to
 conjugate-gradient tolerance) preconditioned by a sparse factorisation of the incidence
 form of the loop equations; ranks by a bordered test with the dense rule's tolerance,
@@ -161,7 +161,7 @@ falling back to the rank-revealing elimination; the second-order forms projected
 the self-stresses without a basis of them (dense ``rows x self-stresses``).  Slices of
 positive dimension need minimum-norm steps and take the dense ones within
 :data:`MAX_DENSE_ENTRIES`.  The flexes of ``x = 0`` are put in a basis that depends on
-their span only (:func:`~mobilitylab.analysis.finite._decide._canonical_basis`), so both
+their span only (``_canonical_basis`` in ``mobilitylab.analysis.finite._decide``), so both
 paths draw the same random slices; ``tests/test_finite_sparse.py`` checks that they give
 the same mobilities, verdicts and ranks on the catalogue and on small tiling patches.
 :attr:`FiniteResult.second_order_forms` then has one form per direction of the span of
@@ -275,7 +275,7 @@ MAX_DENSE_ENTRIES = 20_000_000
 
 SPARSE_ENTRIES = 20_000
 """Above this many Jacobian entries (loop equations times joint variables) of a loop part,
-``method="auto"`` takes the sparse path (:mod:`mobilitylab.analysis.finite._sparse`).  The catalogue
+``method="auto"`` takes the sparse path (``mobilitylab.analysis.finite._sparse``).  The catalogue
 (at most 1,260) and the book's patches (up to 6 x 6 tiles, 9,000) stay dense; from about 6 x 6
 tiles on the sparse path is the faster (8 x 8: 0.34 s against 1.3 s of CPU, 12 x 12: 0.5 s against 4 s)."""
 

@@ -151,7 +151,7 @@ def finite_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL, *, step: f
         not computed again).
     method
         ``"dense"`` (SVDs and dense least squares), ``"sparse"`` (the sparse path of
-        :mod:`mobilitylab.analysis.finite._sparse`: the same decisions, sparse linear algebra) or
+        ``mobilitylab.analysis.finite._sparse``: the same decisions, sparse linear algebra) or
         ``"auto"``: sparse when a loop part has more than :data:`SPARSE_ENTRIES` Jacobian entries.
 
     Returns
@@ -394,7 +394,7 @@ class _Search:
 
     def _stress_span(self) -> tuple[np.ndarray, np.ndarray]:
         """Sparse path: the forms projected onto the self-stresses (least-squares residuals of
-        ``J0 y = S[:, a, b]``) and an orthonormal basis of their span (:mod:`._sparse`,
+        ``J0 y = S[:, a, b]``) and an orthonormal basis of their span (``._sparse``,
         "Self-stresses"); one column at least (a zero one when they all vanish)."""
         PS = np.zeros_like(self.S2)
         for a, b in zip(*np.triu_indices(self.F)):

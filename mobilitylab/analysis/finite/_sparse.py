@@ -4,7 +4,7 @@ The decisions are those of the module notes; only the linear algebra changes.
 
 Evaluation
     :class:`SparseScaled` evaluates the residual and the Jacobian of :class:`LoopModel`
-    with the batched group operations of :mod:`._batch`: the joint displacements
+    with the batched group operations of ``._batch``: the joint displacements
     all at once, the body poses one breadth-first level of the spanning tree at a
     time, and the Jacobian as a ``scipy.sparse`` matrix (tree coordinates, the
     same entries as the dense one).
