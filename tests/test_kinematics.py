@@ -337,3 +337,100 @@ def test_products_of_exponentials_by_hand():
     with pytest.raises(MechanismError, match="give motion"):
         pose_from_twists([[0, 0, 1, 0, 0, 0], [1, 0, 0]], [0.1, 0.2])
     assert np.allclose(pose_from_twists([[0, 0, 1]], [0.3], motion="spherical"), rotation([0, 0, 1], 0.3))
+
+
+# Tests written for the survivors of the mutation run of 2026-12-18 (benchmarks/mutation/README.md).
+
+@pytest.mark.parametrize("a", [1e-8, 1.5e-8, 1e-7, 1e-6])
+def test_exponentials_just_above_the_series_cut_off_keep_their_digits(a):
+    # w = (0, 0, a), v = (1, 0, 0): translation (sin a / a, (1 - cos a) / a, 0) = (1 - a^2/6, a/2 - a^3/24, 0) by
+    # the series (next terms below 1e-30 here); 1 - cos(a) in floating point lost every digit near 1e-8
+    expected = [1 - a * a / 6, a / 2 - a ** 3 / 24]
+    assert np.allclose(exp_twist([0, 0, a, 1, 0, 0])[:2, 3], expected, rtol=1e-12, atol=0)
+    assert np.allclose(exp_twist_planar([a, 1, 0])[:2, 2], expected, rtol=1e-12, atol=0)
+
+
+def test_tiny_exponentials_second_order_terms_by_hand():
+    # w = (e, e, 0): every off-diagonal entry of W^2 = w w^T - |w|^2 I not on W's pattern is e^2 = 1e-18, so the
+    # 1/2 W^2 term stands alone in R[0, 1] and the W^2 v / 6 term alone in t[1] (v = (1, 0, 0): W^2 v = (-e^2, e^2, 0))
+    e = 1e-9
+    T = exp_twist([e, e, 0, 1, 0, 0])
+    assert T[0, 1] == pytest.approx(e * e / 2, rel=1e-9, abs=0) and T[1, 3] == pytest.approx(e * e / 6, rel=1e-9, abs=0)
+    assert exp_twist_spherical([e, e, 0])[0, 1] == pytest.approx(e * e / 2, rel=1e-9, abs=0)
+    # planar: sin(a)/a = 1 - a^2/6 rounds to exactly 1.0 below 1e-8
+    assert exp_twist_planar([0.99e-8, 1.0, 0.0])[0, 2] == 1.0
+
+
+def test_log_pose_beside_the_series_branch_against_the_matrix_exponential():
+    from scipy.linalg import expm
+
+    for S in ([0.0, 0.0, 0.9, 1.0, -2.0, 0.5], [0.0, 0.0, 0.9e-4, 1000.0, 0.0, 0.0]):
+        S = np.array(S)
+        assert np.allclose(log_pose(expm(hat6(S))), S, rtol=0, atol=1e-12), S
+
+
+def test_planar_log_series_by_hand_with_a_long_lever():
+    # a turn a = 9e-5 (the series branch) with v = (0, 1e4): T from the series of sin(a)/a and (1 - cos a)/a taken
+    # two terms further than the function does (the next terms are below 1e-24 of the leading ones)
+    a, vy = 9e-5, 1e4
+    sa = 1 - a ** 2 / 6 + a ** 4 / 120
+    ca = a / 2 - a ** 3 / 24 + a ** 5 / 720
+    T = np.array([[np.cos(a), -np.sin(a), -ca * vy], [np.sin(a), np.cos(a), sa * vy], [0, 0, 1]])
+    assert np.allclose(log_pose_planar(T), [a, 0, vy], rtol=0, atol=3e-12)
+
+
+def test_log_pose_of_an_exact_half_turn_by_hand():
+    # a half turn about z through (1, 0, 0): R = diag(-1, -1, 1), t = (2, 0, 0); the twist pi (u, r x u)
+    T = np.eye(4)
+    T[:3, :3] = np.diag([-1.0, -1.0, 1.0])
+    T[:3, 3] = [2.0, 0.0, 0.0]
+    assert np.allclose(log_pose(T), [0, 0, np.pi, 0, -np.pi, 0], rtol=0, atol=1e-14)
+
+
+def test_rotation_vector_of_matrices_rounded_past_the_arccos_range():
+    # the trace of a rounded identity or half turn gives cos(angle) just outside [-1, 1]: clipped, not NaN
+    assert rotation_vector(np.eye(3) * (1 + 1e-15)).tolist() == [0.0, 0.0, 0.0]
+    v = rotation_vector(np.diag([-1.0, -1.0, 1.0]) * (1 + 1e-15))
+    assert np.allclose(np.abs(v), [0, 0, np.pi], rtol=0, atol=1e-12)
+
+
+def test_rotation_zero_axis_message_in_full():
+    with pytest.raises(MechanismError, match=r"^rotation: the axis must not be the zero vector$"):
+        rotation([0, 0, 0], 1.0)
+
+
+def test_exact_fraction_inputs_give_float_results():
+    from fractions import Fraction as F
+
+    from mobilitylab.core.kinematics import transform_direction
+
+    z = [F(0), F(0), F(2)]
+    R = [[F(0), F(-1), F(0)], [F(1), F(0), F(0)], [F(0), F(0), F(1)]]          # a quarter turn about z
+    T = [[*row, F(c)] for row, c in zip(R, (1, 0, 0))] + [[F(0), F(0), F(0), F(1)]]
+    Tp = [[F(0), F(-1), F(1)], [F(1), F(0), F(0)], [F(0), F(0), F(1)]]
+    h = np.pi / 2
+    cases = [
+        (rotation(z, h), [[0, -1, 0], [1, 0, 0], [0, 0, 1]]),
+        (rotation_vector(R), [0, 0, h]),
+        (exp_twist([F(0), F(0), F(0), F(1), F(2), F(3)], 0.5)[:3, 3], [0.5, 1, 1.5]),
+        (exp_twist([*z, F(0), F(0), F(0)], h / 2)[:3, :3], [[0, -1, 0], [1, 0, 0], [0, 0, 1]]),
+        (exp_twist_planar([F(0), F(1), F(2)], 0.5), [[1, 0, 0.5], [0, 1, 1], [0, 0, 1]]),
+        (exp_twist_spherical(z, h / 2), [[0, -1, 0], [1, 0, 0], [0, 0, 1]]),
+        (log_pose(T), [0, 0, h, h / 2, -h / 2, 0]),             # about the pole (1/2, 1/2): v = p x w
+        (log_pose_planar(Tp), [h, h / 2, -h / 2]),                # pole (-vy, vx) / w = (1/2, 1/2)
+        (inverse_pose(T)[:3, 3], [0, 1, 0]),
+        (adjoint(T)[3:, :3], [[0, 0, 0], [0, 0, -1], [1, 0, 0]]),
+        (adjoint_planar(Tp)[1:, 0], [0, -1]),
+        (bracket([F(0), F(0), F(1), F(0), F(0), F(0)], [F(1), F(0), F(0), F(0), F(0), F(0)]), [0, 1, 0, 0, 0, 0]),
+        (bracket_planar([F(1), F(0), F(0)], [F(0), F(1), F(0)]), [0, 0, 1]),
+        (GROUPS["spherical"].adjoint(R), [[0, -1, 0], [1, 0, 0], [0, 0, 1]]),
+        (GROUPS["spherical"].inverse(R), [[0, 1, 0], [-1, 0, 0], [0, 0, 1]]),
+        (product_of_exponentials([z], [F(1, 4)], "spherical"), rotation([0, 0, 1], 0.5)),
+        (product_of_exponentials([[F(0), F(1), F(0)]], [F(2)], "planar")[:2, 2], [2, 0]),
+        (pose_from_twists([[F(0), F(0), F(0), F(1), F(0), F(0)]], [F(3)])[:3, 3], [3, 0, 0]),
+        (transform_point(T, [F(1), F(0), F(0)]), [1, 1, 0]),
+        (transform_point(R, [F(1), F(0), F(0)], "spherical", center=[F(0), F(1), F(0)]), [1, 2, 0]),
+        (transform_direction(T, [F(1), F(0), F(0)]), [0, 1, 0]),
+    ]
+    for k, (got, expected) in enumerate(cases):
+        assert got.dtype == np.float64 and np.allclose(got, expected, rtol=0, atol=1e-12), (k, got)

@@ -355,3 +355,99 @@ def test_helix_of_a_translation_is_a_segment():
     ax = ScrewAxis(np.array([1.0, 0, 0]), np.array([0, 0, 1.0]), 0.5, 1.0)
     pts = helix_points(ax, [2, 0, 3], angle=np.pi / 2, samples=2)
     assert np.allclose(pts, [[2, 0, 3], [1, 1, 3 + 0.25 * np.pi]])     # a quarter turn about x = 1, up pi / 4
+
+
+# Tests written for the survivors of the mutation run of 2026-12-18 (benchmarks/mutation/README.md).
+
+def test_every_argument_is_named_in_its_message():
+    from mobilitylab.core.screws import complex_axis as ca
+
+    cases = [
+        (lambda: plucker_from_point_direction([0, 0], [0, 0, 1]), r"^point must be 3 finite numbers, got \[0, 0\]$"),
+        (lambda: plucker_from_point_direction([0, 0, 0], [0, 1]),
+         r"^direction must be 3 finite numbers, got \[0, 1\]$"),
+        (lambda: plucker_from_point_direction([0, 0, 0], [0, 0, 0]),
+         r"^direction of a line must not be the zero vector$"),
+        (lambda: point_direction_from_plucker([1, 2]), r"^line must be 6 finite numbers \(first part, second part\), "
+                                                       r"got shape \(2,\)$"),
+        (lambda: reciprocal_product([1, 2], np.zeros(6)), r"^s1 must be 6 finite numbers"),
+        (lambda: reciprocal_product(np.zeros(6), [1, 2]), r"^s2 must be 6 finite numbers"),
+        (lambda: screw_axis_from_twist([1, 2]), r"^twist must be 6 finite numbers"),
+        (lambda: screw_axis_from_twist(np.zeros(6)), r"^the zero twist has no screw axis$"),
+        (lambda: ca([0, 1], [0, 0, 1]), r"^a must be 3 finite numbers, got \[0, 1\]$"),
+        (lambda: ca([0, 0, 1], [0, 1]), r"^b must be 3 finite numbers, got \[0, 1\]$"),
+        (lambda: ca([0, 0, 0], [0, 0, 1]), r"^a = 0: the complex \(0; b\) has no finite axis \(a pure translation\)$"),
+        (lambda: linear_complex([]), r"^at least one line is needed$"),
+        (lambda: helix_points(screw_axis_from_twist([0, 0, 1, 0, 0, 0]), [0, 1]),
+         r"^start must be 3 finite numbers, got \[0, 1\]$"),
+    ]
+    for call, message in cases:
+        with pytest.raises(MechanismError, match=message):
+            call()
+
+
+def test_pitch_enters_each_moment_component_with_its_sign():
+    from mobilitylab.core.screws import twist_of_unit_line
+
+    for k in range(3):
+        n = np.eye(3)[k]
+        assert twist_of_unit_line(np.zeros(3), n, pitch=2.0).tolist() == [*n, *(2 * n)]
+    assert _no_negative_zero(twist_of_unit_line(np.zeros(3), np.array([-0.0, 0.0, 1.0])))
+    # a direction given with a negative zero comes back without it
+    p, n = point_direction_from_plucker([-0.0, 0, 1, 0, 0, 0])
+    assert n.tolist() == [0, 0, 1] and _no_negative_zero(n) and _no_negative_zero(p)
+    assert _no_negative_zero(screw_axis_from_twist([-0.0, 0, 1, 0, 0, 0]).direction)
+
+
+def test_plucker_condition_tolerance_scales_with_the_direction_and_the_moment():
+    # allowed |n . m| <= 1e-9 |n| max(|m|, 1): |n| = 2, |m| = 2 allows 4e-9 (here 3e-9); |m| < 1 allows 1e-9
+    p, n = point_direction_from_plucker([0, 0, 2, 0, -2, 1.5e-9])
+    assert np.allclose(p, [1, 0, 0], atol=1e-12) and n.tolist() == [0, 0, 1]
+    with pytest.raises(MechanismError, match="Plücker condition"):
+        point_direction_from_plucker([0, 0, 1, 0, 0, 1.5e-9])
+
+
+def test_translation_cut_off_is_inclusive():
+    # |omega| = atol |v| exactly (1e-12 = 1e-12 * 1.0) is still a translation, as documented (<=)
+    assert float(np.sqrt(1e-12 * 1e-12)) == 1e-12
+    assert screw_axis_from_twist([1e-12, 0, 0, 1, 0, 0]).pitch == np.inf
+
+
+def test_twists_reciprocal_to_forwards_rtol():
+    W = np.array([[1, 0, 0, 0, 0, 0], [1, 0, 0, 1e-6, 0, 0]])     # singular values about 1.4 and 7e-7
+    assert twists_reciprocal_to(W).shape == (4, 6)
+    assert twists_reciprocal_to(W, rtol=1e-3).shape == (5, 6)
+
+
+def test_linear_complex_length_is_the_largest_distance_of_a_line():
+    # one line along z through (1, 0, 0): C = (0, -1, 0, 0, 0, 1), length 1: singular value sqrt(2)
+    assert np.allclose(linear_complex([([1, 0, 0], [0, 0, 1])]).singular_values, [np.sqrt(2)])
+    # through (0, 10, 0): moment (10, 0, 0), length 10: the scaled row (1, 0, 0, 0, 0, 1)
+    assert np.allclose(linear_complex([([0, 10, 0], [0, 0, 1])]).singular_values, [np.sqrt(2)])
+    # a raw row with |n| = 2 of the line through (10, 0, 0): distance 10, not |m| = 20; scaled row (0, -2, 0, 0, 0, 2)
+    assert np.allclose(linear_complex([[0, 0, 2, 0, -20, 0]]).singular_values, [2 * np.sqrt(2)])
+    # and with |n| = 1/2 (moment (0, -5, 0)): distance 10 again, scaled row (0, -1/2, 0, 0, 0, 1/2)
+    assert np.allclose(linear_complex([[0, 0, 0.5, 0, -5, 0]]).singular_values, [np.sqrt(0.5)])
+
+
+def test_linear_complex_solutions_have_a_positive_largest_component():
+    lc = linear_complex([([1, 2, 3], d) for d in np.random.default_rng(0).normal(size=(5, 3))])
+    assert lc.solutions.shape == (3, 6)
+    for row in lc.solutions:
+        assert row[np.argmax(np.abs(row))] > 0 and np.max(np.abs(row)) < 1
+
+
+def test_helix_about_an_axis_given_by_any_of_its_points():
+    from mobilitylab.core.screws import ScrewAxis
+
+    ax = ScrewAxis(np.array([1.0, 0.0, 5.0]), np.array([0.0, 0.0, 1.0]), 0.0, 1.0)   # the line x = 1, y = 0
+    pts = helix_points(ax, [2, 0, 0], angle=np.pi, samples=3)
+    assert np.allclose(pts, [[2, 0, 0], [1, 1, 0], [0, 0, 0]], atol=1e-12)
+    assert helix_points(ax, [2, 0, 0]).shape == (200, 3)
+
+
+def test_planar_revolute_twist_by_hand():
+    from mobilitylab.core.screws import planar_revolute_twist
+
+    assert planar_revolute_twist([2.0, 1.0]).tolist() == [1.0, 1.0, -2.0]
+    assert planar_revolute_twist((0, -3)).tolist() == [1.0, -3.0, 0.0]

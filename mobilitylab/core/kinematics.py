@@ -167,9 +167,9 @@ def exp_twist(twist: Sequence[float], theta: float = 1.0) -> np.ndarray:
         T[:3, :3] = np.eye(3) + W + 0.5 * W2
         T[:3, 3] = v + 0.5 * (W @ v) + (W2 @ v) / 6.0
         return T
-    s, c = np.sin(a), np.cos(a)
-    T[:3, :3] = np.eye(3) + (s / a) * W + ((1.0 - c) / a ** 2) * W2
-    V = np.eye(3) + ((1.0 - c) / a ** 2) * W + ((a - s) / a ** 3) * W2
+    s, vers = np.sin(a), 2.0 * np.sin(a / 2.0) ** 2        # vers = 1 - cos(a), without its cancellation
+    T[:3, :3] = np.eye(3) + (s / a) * W + (vers / a ** 2) * W2
+    V = np.eye(3) + (vers / a ** 2) * W + ((a - s) / a ** 3) * W2
     T[:3, 3] = V @ v
     return T
 
@@ -188,7 +188,8 @@ def log_pose(T: np.ndarray) -> np.ndarray:
     if a < 1e-4:
         coef = 1.0 / 12.0 + a * a / 720.0
     else:
-        coef = (1.0 - a * np.sin(a) / (2.0 * (1.0 - np.cos(a)))) / a ** 2
+        # a sin(a) / (2 (1 - cos a)) = (a/2) / tan(a/2), without the cancellation of 1 - cos(a)
+        coef = (1.0 - (a / 2.0) / np.tan(a / 2.0)) / a ** 2
     Vinv = np.eye(3) - 0.5 * W + coef * (W @ W)
     return np.concatenate([w, Vinv @ T[:3, 3]])
 
@@ -269,7 +270,7 @@ def exp_twist_planar(twist: Sequence[float], theta: float = 1.0) -> np.ndarray:
     if abs(a) < _SMALL:
         sa, ca = 1.0 - a * a / 6.0, a / 2.0
     else:
-        sa, ca = s / a, (1.0 - c) / a
+        sa, ca = s / a, 2.0 * np.sin(a / 2.0) ** 2 / a        # 2 sin^2(a/2) = 1 - cos(a), without cancellation
     T = np.eye(3)
     T[:2, :2] = [[c, -s], [s, c]]
     T[:2, 2] = [sa * v[0] - ca * v[1], ca * v[0] + sa * v[1]]

@@ -349,7 +349,8 @@ def linear_complex(lines: Sequence[Any], rtol: float = DEFAULT_RTOL, length: flo
     """
     L = lines_matrix(lines)
     if length is None:
-        dist = [np.linalg.norm(np.cross(row[:3], row[3:])) / max(np.linalg.norm(row[:3]), 1e-300) for row in L]
+        # distance |n x m| / |n|^2 of each line from the origin (rows need not have |n| = 1)
+        dist = [np.linalg.norm(np.cross(row[:3], row[3:])) / max(float(row[:3] @ row[:3]), 1e-300) for row in L]
         length = max(1.0, float(max(dist)))
     C = np.hstack([L[:, 3:], L[:, :3]])            # rows (w_i, v_i)
     scaled = C.copy()
