@@ -165,6 +165,22 @@ METHOD_LAMAN = ("pebble game (2,3) on the pins (Laman's theorem; planar, revolut
 """Label of :func:`laman_generic`: the theorem and its hypotheses."""
 
 
+
+def _move_pebble(peb: list[int], out: list[list[int]], parent: dict[int, int], x: int, z: int) -> None:
+    """Move a free pebble of ``z`` to ``x`` along the directed path ``x -> ... -> z`` found by a search.
+
+    ``parent`` maps every vertex of the path to its predecessor; the path's edges are reversed (the
+    pebble game of both :class:`PebbleGame` and :class:`LamanGame`).
+    """
+    peb[z] -= 1
+    w = z
+    while w != x:
+        p = parent[w]
+        out[p].remove(w)
+        out[w].append(p)
+        w = p
+    peb[x] += 1
+
 @dataclass
 class GenericResult:
     """Result of :func:`generic_mobility`.
@@ -314,15 +330,7 @@ class PebbleGame:
                 seen.add(z)
                 parent[z] = y
                 if peb[z] > 0:
-                    # reverse the path x -> ... -> z (every head on it is up to date)
-                    peb[z] -= 1
-                    w = z
-                    while w != x:
-                        p = parent[w]
-                        out[p].remove(w)
-                        out[w].append(p)
-                        w = p
-                    peb[x] += 1
+                    _move_pebble(peb, out, parent, x, z)   # every head on the path is up to date
                     return True
                 stack.append(z)
         return False
@@ -548,14 +556,7 @@ class LamanGame:
                 seen.add(z)
                 parent[z] = y
                 if peb[z]:
-                    peb[z] -= 1
-                    w = z
-                    while w != x:                    # reverse the path x -> ... -> z
-                        p = parent[w]
-                        out[p].remove(w)
-                        out[w].append(p)
-                        w = p
-                    peb[x] += 1
+                    _move_pebble(peb, out, parent, x, z)
                     return True
                 stack.append(z)
         return False
