@@ -100,16 +100,31 @@ def sparse_norm_estimate(M: Any) -> float:
         return 0.0
     M = M / big                          # squares of entries near 1e200 would overflow
     col = float(np.sqrt(np.max(np.asarray(M.multiply(M).sum(axis=0)))))
-    x = np.random.default_rng(0).standard_normal(M.shape[1])
+    est, _ = power_iteration(M, np.random.default_rng(0).standard_normal(M.shape[1]), _SPARSE_POWER_STEPS)
+    return big * max(est, col)
+
+
+def power_iteration(M: Any, x: np.ndarray, steps: int) -> tuple[float, np.ndarray]:
+    """``steps`` power steps on ``M^T M`` from ``x``: the estimate of ``s_max(M)`` (from below) and the last vector.
+
+    The estimate is ``sqrt(|M^T M x| / |x|)`` at the last step (0 if no step was taken, or when the
+    product vanishes, which ends the iteration); the vector, of norm 1 after a step, can warm-start a
+    later call.
+
+    >>> import scipy.sparse as sps
+    >>> est, x = power_iteration(sps.diags([3.0, 1.0]), np.array([1.0, 1.0]), 30)
+    >>> round(est, 6), bool(abs(abs(x[0]) - 1.0) < 1e-9)
+    (3.0, True)
+    """
     est = 0.0
-    for _ in range(_SPARSE_POWER_STEPS):
+    for _ in range(steps):
         y = M.T @ (M @ x)
         nrm = float(np.linalg.norm(y))
         if nrm == 0.0:
             break
         est = float(np.sqrt(nrm / np.linalg.norm(x)))
         x = y / nrm
-    return big * max(est, col)
+    return est, x
 
 
 def elimination_order(M: Any, groups: np.ndarray) -> np.ndarray:

@@ -485,7 +485,7 @@ def _smax_estimate(J: SparseJacobian) -> float:
     """``s_max(J)`` from below, as :func:`~mobilitylab.core.linalg.sparse_norm_estimate` (the larger of
     the largest column norm and a power iteration on ``J^T J``), the power iteration started from the
     dominant vector of the previous estimate (:data:`WARM_POWER_STEPS` steps) once there is one."""
-    from mobilitylab.core.linalg import sparse_norm_estimate
+    from mobilitylab.core.linalg import power_iteration, sparse_norm_estimate
 
     M = J.J
     v = J.owner._power
@@ -496,14 +496,7 @@ def _smax_estimate(J: SparseJacobian) -> float:
     else:
         smax, steps = 0.0, WARM_POWER_STEPS
     col = float(np.sqrt(np.max(np.asarray(M.multiply(M).sum(axis=0)), initial=0.0)))
-    est = 0.0
-    for _ in range(steps):
-        y = M.T @ (M @ v)
-        ny = float(np.linalg.norm(y))
-        if ny == 0.0:
-            break
-        est = float(np.sqrt(ny / np.linalg.norm(v)))
-        v = y / ny
+    est, v = power_iteration(M, v, steps)
     J.owner._power = v
     return max(smax, est, col)
 
