@@ -48,7 +48,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, replace
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -97,20 +97,26 @@ class Joint:
     lines: Any = None
     twists: Any = None
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "bodies", tuple(self.bodies))
+    def __init__(self, type: str, bodies: Iterable[str], name: str | None = None, point: Any = None,
+                 axis: Any = None, pitch: Any = None, axes: Any = None, normal: Any = None, lines: Any = None,
+                 twists: Any = None) -> None:
+        # the fields in one update of the instance dict, not one frozen-dataclass setattr each (a
+        # mechanism can have 10^4 joints); ``bodies`` as a tuple
+        self.__dict__.update(type=type, bodies=tuple(bodies), name=name, point=point, axis=axis, pitch=pitch,
+                             axes=axes, normal=normal, lines=lines, twists=twists)
 
     def geometry(self) -> dict[str, Any]:
         """The geometry fields that are set, as a dict."""
         return {k: getattr(self, k) for k in GEOMETRY_FIELDS if getattr(self, k) is not None}
 
 
-@dataclass(frozen=True)
-class PairJoint:
+class PairJoint(NamedTuple):
     """A joint between exactly two bodies, after shared pins are expanded.
 
     ``twists`` (shape ``(f, D)``, or ``None`` without geometry) are the freedom
-    twists of body ``b`` relative to body ``a``.
+    twists of body ``b`` relative to body ``a``.  An immutable record (a named
+    tuple: a mechanism of 10^4 bodies holds as many, and a tuple is built about
+    five times faster than a frozen dataclass).
     """
 
     index: int          # index of the joint in Mechanism.joints
@@ -206,45 +212,48 @@ class Mechanism:
         if len(seen) != len(order):
             raise MechanismError("field 'bodies' lists a body twice")
         pairs: list[PairJoint] = []
-        pair_owner: dict[frozenset, str] = {}
-        geometry_flags = []
+        pair_owner: dict[tuple[str, str], str] = {}    # (first, second) in sorted order -> the joint's label
+        append, center, D = pairs.append, self.center, self.D
+        new_pair = tuple.__new__                       # the named tuple without its Python-level __new__
+        has_geometry = True
         for i, joint in enumerate(self.joints):
             if not isinstance(joint, Joint):      # before joint_label, which reads joint.name
                 raise MechanismError(f"joint #{i + 1}: not a Joint (got {type(joint).__name__})")
             where = joint_label(joint, i)
             spec = joint_type(motion, joint.type, where)
-            if len(joint.bodies) < 2:
+            members = joint.bodies
+            if len(members) < 2:
                 raise MechanismError(f"{where}: field 'bodies' must name at least two bodies")
-            for b in joint.bodies:
+            for b in members:
                 if not isinstance(b, str) or not b:
                     raise MechanismError(f"{where}: field 'bodies' must hold non-empty body names")
-            if len(set(joint.bodies)) != len(joint.bodies):
-                dup = next(b for b in joint.bodies if joint.bodies.count(b) > 1)
+            if len(set(members)) != len(members):
+                dup = next(b for b in members if members.count(b) > 1)
                 raise MechanismError(f"{where}: field 'bodies' names body {dup!r} twice")
             f = spec.nominal_freedom(joint, where)
-            twists = spec.twist_basis(joint, where, self.center)
-            geometry_flags.append(twists is not None)
-            for b in joint.bodies:
+            twists = spec.twist_basis(joint, where, center)
+            if twists is None:
+                has_geometry = False
+            for b in members:
                 if b not in seen:
                     if bodies is not None:
                         raise MechanismError(f"{where}: body {b!r} is not in field 'bodies'")
                     seen.add(b)
                     order.append(b)
-            hub = joint.bodies[0]
-            for other in joint.bodies[1:]:
-                key = frozenset((hub, other))
+            hub, shared = members[0], len(members) > 2
+            for other in members[1:]:
+                key = (hub, other) if hub < other else (other, hub)
                 if key in pair_owner:
                     raise MechanismError(
                         f"{where}: bodies {hub!r} and {other!r} are already joined by {pair_owner[key]}; "
                         f"two bodies can have only one joint, so describe them as one joint "
                         f"(for example type 'twists' or 'lines')")
                 pair_owner[key] = where
-                pairs.append(PairJoint(i, hub, other, f, self.D - f, twists, where,
-                                       shared=len(joint.bodies) > 2))
+                append(new_pair(PairJoint, (i, hub, other, f, D - f, twists, where, shared)))
         self.bodies: list[str] = order
         self._index = {b: k for k, b in enumerate(order)}
         self.pairs: list[PairJoint] = pairs
-        self.has_geometry = all(geometry_flags)
+        self.has_geometry = has_geometry
         if ground is None:
             ground = self.joints[0].bodies[0]
         if ground not in self._index:
@@ -307,18 +316,23 @@ class Mechanism:
 
     # ------------------------------------------------------------------ graph
     def _check_connected(self) -> None:
-        adj: dict[str, list[str]] = {b: [] for b in self.bodies}
-        for p in self.pairs:
-            adj[p.a].append(p.b)
-            adj[p.b].append(p.a)
+        """Every body reached from the ground, through the joints (a shared pin joins all its bodies)."""
+        joints = self.joints
+        at: dict[str, list[int]] = {b: [] for b in self.bodies}
+        for k, joint in enumerate(joints):
+            for b in joint.bodies:
+                at[b].append(k)
         seen = {self.ground}
-        queue = deque([self.ground])
-        while queue:
-            x = queue.popleft()
-            for y in adj[x]:
-                if y not in seen:
-                    seen.add(y)
-                    queue.append(y)
+        queue = [self.ground]
+        used = [False] * len(joints)
+        for x in queue:                           # the list grows while it is walked: breadth first
+            for k in at[x]:
+                if not used[k]:
+                    used[k] = True
+                    for y in joints[k].bodies:
+                        if y not in seen:
+                            seen.add(y)
+                            queue.append(y)
         if len(seen) != self.n:
             lost = [b for b in self.bodies if b not in seen]
             raise MechanismError(
