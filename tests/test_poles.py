@@ -288,3 +288,130 @@ def test_body_twists_check_the_rates():
 def test_pole_labels():
     assert pole_label("1", "3") == "P13"
     assert pole_label("1", "crank") == "P(1,crank)" and pole_label("crank", "1") == "P(crank,1)"
+
+
+# Both sides of every cut-off, the scale of the homogeneous results, and the construction's line bookkeeping
+# (tests written for the survivors of the mutation run of 2026-12-18).
+
+def test_normalise_sign_cut_offs_on_both_sides():
+    from mobilitylab.analysis.poles import _normalise
+
+    # |w| <= 1e-15 counts as at infinity (sign from the first coordinate), above it w > 0 decides
+    assert _normalise([1, 0, -1e-15]).tolist() == [1, 0, -1e-15]
+    assert _normalise([1, 0, -2e-15]).tolist() == [-1, 0, 2e-15]
+    # at infinity a first coordinate of at most 1e-15 is skipped: the second one decides the sign
+    assert _normalise([1e-15, -1, 0]).tolist() == [-1e-15, 1, 0]
+    assert _normalise([2e-15, -1, 0]).tolist() == [2e-15, -1, 0]
+
+
+def test_unscaled_poles_are_finite_with_w_one_or_at_infinity_with_a_unit_direction():
+    from mobilitylab.analysis.poles import _unscaled
+
+    # the cut-off is |w| > 1e-14 |(L x, L y, w)|, relative to the unscaled size
+    assert _unscaled(np.array([1.0, 0, 1e-14]), 1.0).tolist() == [1, 0, 1e-14]
+    assert _unscaled(np.array([1.0, 0, 2e-14]), 1.0).tolist() == [5e13, 0, 1]
+    assert _unscaled(np.array([0.6, 0.8, 5e-12]), 1e3).tolist() == pytest.approx([0.6, 0.8, 5e-15], rel=1e-12)
+    assert _unscaled(np.array([0.6, 0.8, 2e-11]), 1e3).tolist() == pytest.approx([3e13, 4e13, 1], rel=1e-12)
+    # constructed poles come back in the documented form: w = 1, or w = 0 with a unit direction
+    p = instant_centres(build("planar four-bar")).pole("frame", "coupler")
+    assert p.h[2] == 1 and np.allclose(p.h[:2], [1.547619048, 3.095238095], atol=1e-9)
+    m = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "c"), point=(0.5, 1)),
+                   Joint("R", ("c", "b"), point=(2.5, 1)), Joint("R", ("b", "f"), point=(2, 0))], motion="planar")
+    assert m.length_scale() > 1.2                                          # so that L matters below
+    far = instant_centres(m).pole("f", "c")
+    assert np.allclose(far.h, [1 / np.sqrt(5), 2 / np.sqrt(5), 0], atol=1e-12)   # along the cranks (0.5, 1)
+    v = velocity_poles(m)[frozenset(("f", "c"))]
+    assert np.allclose(v, [1 / np.sqrt(5), 2 / np.sqrt(5), 0], atol=1e-9)
+
+
+def test_tolerance_zero_keeps_exactly_coincident_poles_and_exactly_repeated_lines():
+    m = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(0, 0)),
+                   Joint("R", ("b", "c"), point=(0.4, 0.8)), Joint("R", ("c", "d"), point=(2.1, 1.3)),
+                   Joint("R", ("d", "f"), point=(2.5, 0))], motion="planar")
+    p = instant_centres(m, tol=0.0).pole("f", "b")                    # the two pins are the same point exactly
+    assert p.source == "coincident" and _h(p) == [0, 0, 1]
+    # x is joined to f by a and b with all four pins on the x-axis (the same line twice, exactly (0, 1, 0)),
+    # and by c, pinned at (5, 5) and (4, 3): P(f, x) is where the line y = 2 x - 5 meets y = 0, (2.5, 0)
+    m = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "x"), point=(1, 0)),
+                   Joint("R", ("x", "b"), point=(2, 0)), Joint("R", ("b", "f"), point=(3, 0)),
+                   Joint("R", ("f", "c"), point=(5, 5)), Joint("R", ("c", "x"), point=(4, 3))], motion="planar")
+    assert m.bodies[:4] == ["f", "a", "x", "b"]                          # so b's repeated line comes before c's
+    for tol in (1e-9, 0.0):
+        r = instant_centres(m, tol=tol)
+        p = r.pole("f", "x")
+        assert p.source == "three-centre" and np.allclose(p.xy, [2.5, 0], atol=1e-12), tol
+        assert p.via == ((("f", "a"), ("a", "x")), (("f", "c"), ("c", "x"))), tol
+        assert r.undetermined == [], tol
+
+
+def test_lines_through_close_poles_are_still_told_apart():
+    # a four-bar with a crank and a rocker of length 1e-3: each line joins two poles 1e-3 apart, and the lines
+    # x = 0 and y = x - 2.5 meet at (0, -2.5), where the velocities put P(f, c) too
+    d = 1e-3
+    m = Mechanism([Joint("R", ("f", "k"), point=(0, 0)), Joint("R", ("k", "c"), point=(0, d)),
+                   Joint("R", ("c", "r"), point=(2.5 + d, d)), Joint("R", ("r", "f"), point=(2.5, 0))],
+                  motion="planar")
+    r = instant_centres(m)
+    assert r.undetermined == [] and r.violations == []
+    assert np.allclose(r.pole("f", "c").xy, [0, -2.5], atol=1e-9)
+    assert same_point(velocity_poles(m)[frozenset(("f", "c"))], [0, -2.5, 1])
+
+
+def test_violation_and_collinear_cut_offs_are_inclusive():
+    m = shaky_truss(offset=0.3)
+    r = instant_centres(m)
+    i, j, k, det = max(r.violations, key=lambda v: abs(v[3]))
+    assert abs(det) == pytest.approx(0.0791847569, rel=1e-6)
+    at = instant_centres(m, tol=abs(det))                  # a determinant equal to tol is not a violation
+    assert sorted(at.poles) == sorted(r.poles) and all(np.array_equal(at.poles[x].h, r.poles[x].h) for x in r.poles)
+    assert (i, j, k) not in [v[:3] for v in at.violations]
+    assert (i, j, k) in [v[:3] for v in instant_centres(m, tol=abs(det) * (1 - 1e-9)).violations]
+    assert r.collinear(i, j, k, tol=abs(r._det(i, j, k)))
+    assert not r.collinear(i, j, k, tol=abs(r._det(i, j, k)) * (1 - 1e-9))
+
+
+def test_body_twists_are_floats_for_exact_rates():
+    from fractions import Fraction
+
+    T = body_twists(build("planar four-bar"), [Fraction(1), Fraction(0), Fraction(0), Fraction(0)])
+    assert all(t.dtype == float for t in T.values()) and T["crank"].tolist() == [1, 0, 0]
+
+
+def test_velocity_poles_forward_rtol_to_the_rank():
+    m = shaky_truss(offset=1e-3)                            # rigid at the default rtol, shaky at 1e-5
+    with pytest.raises(MechanismError, match="cannot move at first order"):
+        velocity_poles(m)
+    v = velocity_poles(m, rtol=1e-5)
+    assert same_point(v[frozenset(("0", "1"))], [*shaky_truss().joints[0].point, 1])   # body 1 turns about P10
+
+
+def _near_one_piece(eps, s):
+    # crank pin B at (0.5, eps) almost on the frame line A D: coupler and rocker then nearly turn as one;
+    # moved by (3, 2) so that every moving body's twist has velocity components at the origin
+    P = [(0, 0), (0.5, eps), (1.5, 1.2), (2.5, 0)]
+    P = [(s * (x + 3), s * (y + 2)) for x, y in P]
+    return Mechanism([Joint("R", ("f", "k"), point=P[0]), Joint("R", ("k", "c"), point=P[1]),
+                      Joint("R", ("c", "r"), point=P[2]), Joint("R", ("r", "f"), point=P[3])], motion="planar")
+
+
+@pytest.mark.parametrize("s", [1.0, 100.0])
+def test_velocity_poles_zero_relative_twist_cut_off_is_relative_and_scale_free(s):
+    """The relative twist (w, vx, vy) counts as zero when |(w, vx/L, vy/L)| <= rtol * the largest such norm of a
+    body's twist; the ratio of the coupler-rocker pair is the same at every size of the mechanism."""
+    exact = velocity_poles(_near_one_piece(0.0, s))           # A, B, D collinear: c and r turn together about D
+    assert exact[frozenset(("c", "r"))] is None and same_point(exact[frozenset(("f", "c"))], [5.5 * s, 2 * s, 1])
+    m = _near_one_piece(1e-4, s)
+    from mobilitylab.analysis.instantaneous import instantaneous_mobility
+
+    L = m.length_scale()
+    assert L == pytest.approx(1.4073521239 * s, rel=1e-9)
+    T = body_twists(m, instantaneous_mobility(m).motions[:, 0])
+    w = np.array([1, 1 / L, 1 / L])
+    ratio = np.linalg.norm((T["c"] - T["r"]) * w) / max(np.linalg.norm(t * w) for t in T.values())
+    assert ratio == pytest.approx(1.5336530e-4, rel=1e-6)        # the same at s = 1 and s = 100
+    for rtol in (1e-3, 1.001 * ratio, 1e-5):                     # the rank stays 3 over this range
+        assert instantaneous_mobility(m, rtol=rtol).mobility == 1
+    assert velocity_poles(m, rtol=ratio * 1.001)[frozenset(("c", "r"))] is None
+    assert velocity_poles(m, rtol=ratio)[frozenset(("c", "r"))] is None             # the cut-off is inclusive
+    near = velocity_poles(m, rtol=ratio * 0.999)[frozenset(("c", "r"))]
+    assert same_point(near, [*m.joints[2].point, 1])                              # P(c, r) is the pin C

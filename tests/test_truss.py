@@ -301,3 +301,75 @@ def test_rod_forces_of_a_hand_made_self_stress():
     with pytest.raises(MechanismError, match="^rod 'a': both pins are shared by three or more bodies, so the "
                                              "self-stress \\(keyed by joint label\\) does not tell its pairs apart$"):
         rod_forces(shared, {}, rods=["a"])
+
+
+# Tests written for the survivors of the mutation run of 2026-12-18: the pin-triangle areas, the bracing rule for
+# each edge, the collinear-pin cut-off on both sides away from the origin, and a rod read at its pair's first body.
+
+def test_area2_is_twice_the_triangle_area_by_hand():
+    from mobilitylab.analysis.framework import _area2
+
+    # shoelace: (4 - 1)(7 - 2) - (3 - 2)(3 - 1) = 15 - 2 = 13, whatever the order of the corners
+    a, b, c = np.array([1.0, 2]), np.array([4.0, 3]), np.array([3.0, 7])
+    assert _area2(a, b, c) == 13 and _area2(b, a, c) == 13 and _area2(c, b, a) == 13
+    assert _area2(a, b, a + 2 * (b - a)) == 0                                    # collinear
+
+
+@pytest.mark.parametrize("P, edge", [
+    # the largest triangle is (0, 1, 2) each time; pin 3 makes twice-areas 13, 8, 12 with the edges 01, 12, 02
+    ([[2, 6], [3, 0], [5, 5], [5, 1]], (0, 1)),
+    ([[5, 2], [2, 6], [1, 1], [4, 4]], (1, 2)),                                  # 2, 12, 9
+    ([[0, 0], [5, 2], [5, 4], [6, 3]], (0, 2)),                                  # 3, 2, 9
+])
+def test_a_further_pin_is_braced_to_the_edge_of_the_largest_triangle(P, edge):
+    from mobilitylab.analysis.framework import _bracing
+
+    bars = _bracing(np.array(P, float))
+    assert bars == [(0, 1), (1, 2), (0, 2), (edge[0], 3), (edge[1], 3)]
+    F = Framework(np.array(P, float), list("abcd"), bars, ["b"] * 5)
+    assert framework_mobility(F).mechanisms == 0
+
+
+@pytest.mark.parametrize("offset, collinear", [(1.1e-9, True), (1.15e-9, False)])
+@pytest.mark.parametrize("shift", [(0.0, 0.0), (7.0, -3.0)])
+def test_collinear_pin_cut_off_is_the_second_singular_value_of_the_spread(offset, collinear, shift):
+    """Pins (0, 0), (s, 0) and (s/2, offset s), moved by shift s: the spread rows (s, 0), (s/2, offset s) have
+    sigma_2 = offset s / sqrt(1.25) to 1e-9 relative, and the cut-off is 1e-9 s (the longest spread row), so the
+    pins count as collinear up to offset = 1.118e-9."""
+    for size in (1.0, 1e3):
+        sx, sy = shift[0] * size, shift[1] * size
+        m = Mechanism([Joint("R", ("f", "a"), name="A", point=(sx, sy)),
+                       Joint("R", ("a", "b"), name="B", point=(0.3 * size + sx, size + sy)),
+                       Joint("R", ("b", "f"), name="C", point=(size + sx, sy)),
+                       Joint("R", ("f", "c"), name="D", point=(0.5 * size + sx, offset * size + sy)),
+                       Joint("R", ("c", "a"), name="E", point=(0.2 * size + sx, 0.5 * size + sy))], motion="planar")
+        if collinear:
+            with pytest.raises(MechanismError, match="^body 'f': its 3 pins are collinear"):
+                framework_from_mechanism(m)
+        else:
+            assert len(framework_from_mechanism(m).bars) == 8, (size, shift)
+
+
+def test_collinear_pin_cut_off_is_inclusive():
+    # spread rows (1, 0) and (0, d): the singular values are 1 and d exactly, the cut-off 1e-9 * 1
+    def body(d):
+        return Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("f", "b"), point=(1, 0)),
+                          Joint("R", ("f", "c"), point=(0, d)), Joint("R", ("a", "b"), point=(2, 1)),
+                          Joint("R", ("c", "a"), point=(-1, 1))], motion="planar")
+    with pytest.raises(MechanismError, match="^body 'f': its 3 pins are collinear"):
+        framework_from_mechanism(body(1e-9))
+    assert len(framework_from_mechanism(body(1.01e-9)).bars) == 3 + 3 + 1 + 1      # f, a, b, c
+
+
+def test_rod_forces_read_a_pair_whose_first_body_is_the_rod():
+    """As the collinear pair, but joint A names (r1, f): its wrench is the load on f, +x for a tension T = 1."""
+    m = Mechanism([Joint("R", ("r1", "f"), name="A", point=(0, 0)), Joint("R", ("r1", "r2"), name="B", point=(1, 0)),
+                   Joint("R", ("r2", "f"), name="C", point=(2, 0))], motion="planar", ground="f")
+    assert m.pairs[0].a == "r1" and m.pairs[0].b == "f"
+    stress = {"joint 'A' (#1)": np.array([1.0, 0, 0]), "joint 'B' (#2)": np.array([-1.0, 0, 0]),
+              "joint 'C' (#3)": np.array([-1.0, 0, 0])}
+    assert rod_forces(m, stress) == {"r1": 1.0, "r2": 1.0}
+    assert rod_forces(m, {k: -v for k, v in stress.items()}) == {"r1": -1.0, "r2": -1.0}
+    (s,) = instantaneous_mobility(m).self_stresses
+    forces = rod_forces(m, s)
+    assert np.allclose(np.abs(list(forces.values())), 1.0) and forces["r1"] == pytest.approx(forces["r2"])
