@@ -726,6 +726,7 @@ def laman_generic(mechanism: Mechanism) -> GenericResult:
 
 # --------------------------------------------------------------------------- arithmetic in GF(p)
 _PF = float(PRIME)
+_OR = np.bitwise_or.reduce          # of entries in [0, p): nonzero exactly where one of them is
 
 
 def _mulmod(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -742,10 +743,14 @@ def _mulmod(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _matmul_mod(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``A @ B mod p`` for small int64 matrices with entries in ``[0, p)``."""
-    out = np.zeros((A.shape[0], B.shape[1]), np.int64)
-    for s in range(0, A.shape[1], 4096):            # partial sums of < 2^12 terms below 2^62
-        part = _mulmod(A[:, s:s + 4096, None], B[None, s:s + 4096, :]).sum(axis=1)
+    """``A @ B mod p`` for small int64 matrices with entries in ``[0, p)`` (or stacks of them, leading axis).
+
+    >>> _matmul_mod(np.array([[PRIME - 1, 2]]), np.array([[3], [4]])).tolist()
+    [[5]]
+    """
+    out = np.zeros((*A.shape[:-1], B.shape[-1]), np.int64)
+    for s in range(0, A.shape[-1], 4096):            # partial sums of < 2^12 terms below 2^62
+        part = _mulmod(A[..., :, s:s + 4096, None], B[..., None, s:s + 4096, :]).sum(axis=-2)
         out = (out + part % PRIME) % PRIME
     return out
 
@@ -758,6 +763,10 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      (m(0, 1) - m(1, 0)) % PRIME], axis=-1)
 
 
+class _Diverged(Exception):
+    """The draws of a stacked elimination need different pivots (or would exceed the memory limit together)."""
+
+
 def _gauss_jordan(M: np.ndarray, ncols: int, inplace: bool = False) -> tuple[np.ndarray, list[int], list[int]]:
     """Gauss-Jordan elimination mod p on the first ``ncols`` columns of ``M`` (all rows reduced; ``M`` itself
     if ``inplace``).
@@ -768,26 +777,52 @@ def _gauss_jordan(M: np.ndarray, ncols: int, inplace: bool = False) -> tuple[np.
     ``f * row`` mod p is ``f * row - q p`` with ``q`` the float quotient (the difference is
     exact modulo ``2^64`` and lies in ``(-2p, 2p)``), then one reduction mod p.
 
+    ``M`` may also be a stack (shape ``(d, rows, cols)``) of ``d`` matrices with one pattern
+    (the draws of :func:`modular_generic`): they are eliminated together with one pivot
+    sequence, a pivot row being one that is nonzero in every matrix (a row zero in some of
+    them gets the factor 0 there).  When no such row exists although some matrix has a
+    candidate (their ranks may differ: probability about ``rows / p`` for random draws),
+    ``_Diverged`` is raised and the caller eliminates them one by one.
+
     >>> R, pcols, prows = _gauss_jordan(np.array([[2, 4, 1], [1, 2, 0], [0, 1, 5]], np.int64), 2)
     >>> pcols, prows, R[1, :2].tolist(), (2 * int(R[1, 2])) % PRIME == PRIME - 1, R[2].tolist()
     ([0, 1], [0, 2], [0, 0], True, [0, 1, 5])
+    >>> S = np.stack([np.array([[2, 4, 1], [1, 2, 0], [0, 1, 5]], np.int64), np.array([[1, 1, 0], [0, 0, 1],
+    ...                                                                                [0, 3, 1]], np.int64)])
+    >>> RS, pcols, prows = _gauss_jordan(S, 2)
+    >>> pcols, prows, RS[0].tolist() == R.tolist()
+    ([0, 1], [0, 2], True)
+    >>> _gauss_jordan(np.array([[[1, 0]], [[0, 1]]], np.int64), 2)
+    Traceback (most recent call last):
+    ...
+    mobilitylab.analysis.generic._Diverged: column 0
     """
+    if M.ndim == 2:
+        R, pcols, prows = _gauss_jordan(M[None], ncols, inplace)
+        return R[0], pcols, prows
     if not inplace:
         M = M.copy()
-    used = np.zeros(M.shape[0], bool)
+    d, nrows = M.shape[0], M.shape[1]
+    used = np.zeros(nrows, bool)
     pcols: list[int] = []
     prows: list[int] = []
     inv_p = 1.0 / _PF
     for c in range(ncols):
-        nz = np.flatnonzero(M[:, c])
+        col = M[:, :, c]
+        nz = (col[0] if d == 1 else _OR(col, axis=0)).nonzero()[0]     # entries are >= 0: OR is 'any'
         cand = nz[~used[nz]] if pcols else nz
         if cand.size == 0:
             continue
         i = int(cand[0])
-        live = np.flatnonzero(M[i])                    # scaling keeps the zeros of the pivot row
+        if d > 1 and not col[:, i].all():             # a row nonzero in every matrix, or none can pivot
+            both = cand[col[:, cand].all(axis=0)]
+            if both.size == 0:
+                raise _Diverged(f"column {c}")
+            i = int(both[0])
+        live = (M[0, i] if d == 1 else _OR(M[:, i], axis=0)).nonzero()[0]   # scaling keeps its zeros
         lo, hi = int(live[0]), int(live[-1]) + 1
-        row = M[i, lo:hi]
-        inv = pow(int(M[i, c]), -1, PRIME)
+        row = M[:, i, lo:hi]
+        inv = np.array([pow(v, -1, PRIME) for v in col[:, i].tolist()], np.int64)[:, None]
         q = (row * (inv / _PF)).astype(np.int64)
         row *= inv                                     # wraps modulo 2^64, like q * p
         q *= PRIME
@@ -795,22 +830,22 @@ def _gauss_jordan(M: np.ndarray, ncols: int, inplace: bool = False) -> tuple[np.
         row %= PRIME                                   # the pivot row, scaled to a leading 1
         nz = nz[nz != i]
         if nz.size:
-            whole = 2 * nz.size > M.shape[0]        # most rows take part: update them all in place
+            whole = 2 * nz.size > nrows             # most rows take part: update them all in place
             if whole:
-                fz = M[:, c].copy()                 # (a row with f = 0 gets q = 0 and stays)
-                fz[i] = 0
+                fz = col.copy()                     # (a row with f = 0 gets q = 0 and stays)
+                fz[:, i] = 0
             else:
-                fz = M[nz, c]
-            t = np.multiply.outer(fz * inv_p, row)   # float64
+                fz = M[:, nz, c]
+            t = (fz * inv_p)[:, :, None] * row[:, None, :]   # float64
             q = t.astype(np.int64)                    # truncation: the floor, as t >= 0
             q *= PRIME
-            prod = np.multiply.outer(fz, row)         # wraps modulo 2^64, like q
+            prod = fz[:, :, None] * row[:, None, :]   # wraps modulo 2^64, like q
             prod -= q                                  # now exactly f * row - q p, in (-2p, 2p)
-            block = M[:, lo:hi] if whole else M[nz, lo:hi]
+            block = M[:, :, lo:hi] if whole else M[:, nz, lo:hi]
             block -= prod
             block %= PRIME
             if not whole:
-                M[nz, lo:hi] = block
+                M[:, nz, lo:hi] = block
         used[i] = True
         pcols.append(c)
         prows.append(i)
@@ -963,72 +998,83 @@ class _TooLarge(Exception):
     pass
 
 
-def _frontal(mechanism: Mechanism, Ws: list[np.ndarray], order: list[str],
+def _frontal(mechanism: Mechanism, Ws: list[list[np.ndarray]], order: list[str],
              nulls: int, rng: np.random.Generator) -> tuple[int, np.ndarray | None]:
     """Rank of ``W_j (t_b - t_a) = 0`` mod p by frontal elimination in ``order``; ``nulls`` random null vectors.
 
-    Returns the rank and the null vectors (shape ``(D * len(order), nulls)``, or ``None``).
+    ``Ws`` holds the constraint rows of ``d`` draws (``Ws[k][j]`` those of pair ``j`` in draw ``k``),
+    eliminated together (one stacked array, one pivot sequence: the numpy calls of a pivot
+    serve every draw).  Returns their common rank and the null vectors (shape
+    ``(d, D * len(order), nulls)``, or ``None``).  Raises ``_Diverged`` when the draws need
+    different pivots (then their ranks may differ) or their stacked front would exceed
+    :data:`MAX_FRONT_ENTRIES`; one draw alone never diverges.
     """
-    D = mechanism.D
+    D, d = mechanism.D, len(Ws)
     pos = {b: k for k, b in enumerate(order)}
     nb = len(order)
     by_lead: dict[int, list[tuple[np.ndarray, int | None, int | None]]] = {}
-    for pair, W in zip(mechanism.pairs, Ws):
-        if W.shape[0] == 0:
+    for k, pair in enumerate(mechanism.pairs):
+        h = Ws[0][k].shape[0]
+        if any(W[k].shape[0] != h for W in Ws):
+            raise _Diverged(f"pair {k}")
+        if h == 0:
             continue
         pa, pb = pos.get(pair.a), pos.get(pair.b)
         lead = min(x for x in (pa, pb) if x is not None)
-        by_lead.setdefault(lead, []).append((W, pa, pb))
-    carried = np.zeros((0, 0), np.int64)
+        by_lead.setdefault(lead, []).append((np.stack([W[k] for W in Ws]), pa, pb))
+    carried = np.zeros((d, 0, 0), np.int64)
     rank = 0
     steps: list[tuple[int, list[int], np.ndarray, int]] = []
     for p in range(nb):
         new = by_lead.get(p, [])
-        hi = p + max(1, carried.shape[1] // D) - 1 if carried.size else p
+        hi = p + max(1, carried.shape[2] // D) - 1 if carried.size else p
         for W, pa, pb in new:
             hi = max(hi, *(q for q in (pa, pb) if q is not None))
         width = hi - p + 1
-        nnew = sum(W.shape[0] for W, _, _ in new)
-        if (carried.shape[0] + nnew) * D * width > MAX_FRONT_ENTRIES:
+        nrows = carried.shape[1] + sum(W.shape[1] for W, _, _ in new)
+        if nrows * D * width > MAX_FRONT_ENTRIES:
             raise _TooLarge(f"the elimination front reaches {width} bodies")
-        block = np.zeros((carried.shape[0] + nnew, D * width), np.int64)
-        block[:carried.shape[0], :carried.shape[1]] = carried
-        r0 = carried.shape[0]
+        if d * nrows * D * width > MAX_FRONT_ENTRIES:
+            raise _Diverged("the stacked front is too large")
+        block = np.zeros((d, nrows, D * width), np.int64)
+        block[:, :carried.shape[1], :carried.shape[2]] = carried
+        r0 = carried.shape[1]
         for W, pa, pb in new:
+            h = W.shape[1]
             for neg, q in ((True, pa), (False, pb)):
                 if q is not None:
-                    sl = slice(D * (q - p), D * (q - p + 1))
-                    block[r0:r0 + W.shape[0], sl] = (block[r0:r0 + W.shape[0], sl]
-                                                     + ((-W) % PRIME if neg else W)) % PRIME
-            r0 += W.shape[0]
-        if block.shape[0] == 0:
-            steps.append((p, [], np.zeros((0, D * width), np.int64), width))
-            carried = np.zeros((0, 0), np.int64)
+                    part = block[:, r0:r0 + h, D * (q - p):D * (q - p + 1)]
+                    part += (-W) % PRIME if neg else W
+                    part %= PRIME
+            r0 += h
+        if nrows == 0:
+            steps.append((p, [], np.zeros((d, 0, D * width), np.int64), width))
+            carried = np.zeros((d, 0, 0), np.int64)
             continue
         R, pcols, prows = _gauss_jordan(block, D, inplace=True)
         rank += len(pcols)
-        steps.append((p, pcols, R[prows], width))
-        keep = np.any(R[:, D:], axis=1)              # the rows left for the next bodies (not zero)
+        steps.append((p, pcols, R[:, prows], width))
+        keep = _OR(_OR(R[:, :, D:], axis=2), axis=0) != 0   # the rows left for the next bodies (not zero)
         keep[prows] = False
-        carried = R[keep, D:]
-        if carried.shape[0] > carried.shape[1] * (1 + ROW_SLACK):   # dependent rows: keep a basis
-            Rc, _, pr = _gauss_jordan(carried, carried.shape[1])
-            carried = Rc[pr]
-        while carried.shape[1] > 0 and not np.any(carried[:, -D:]):
-            carried = carried[:, :-D]
-        if carried.shape[0] == 0:
-            carried = np.zeros((0, 0), np.int64)
+        carried = R[:, keep, D:]
+        if carried.shape[1] > carried.shape[2] * (1 + ROW_SLACK):   # dependent rows: keep a basis
+            Rc, _, pr = _gauss_jordan(carried, carried.shape[2])
+            carried = Rc[:, pr]
+        while carried.shape[2] > 0 and not carried[:, :, -D:].any():
+            carried = carried[:, :, :-D]
+        if carried.shape[1] == 0:
+            carried = np.zeros((d, 0, 0), np.int64)
     if nulls == 0:
         return rank, None
-    X = np.zeros((D * nb, nulls), np.int64)
+    X = np.zeros((d, D * nb, nulls), np.int64)
     for p, pcols, PR, width in reversed(steps):
         free = [c for c in range(D) if c not in pcols]
-        X[D * p + np.array(free, int)] = rng.integers(0, PRIME, size=(len(free), nulls), dtype=np.int64)
+        X[:, D * p + np.array(free, int)] = rng.integers(0, PRIME, size=(d, len(free), nulls), dtype=np.int64)
         if pcols:
             rows = PR.copy()
-            rows[:, pcols] = 0                       # each pivot row: 1 at its pivot, 0 at the others
-            seg = X[D * p:D * (p + width)]
-            X[D * p + np.array(pcols, int)] = (-_matmul_mod(rows[:, :seg.shape[0]], seg)) % PRIME
+            rows[:, :, pcols] = 0                    # each pivot row: 1 at its pivot, 0 at the others
+            seg = X[:, D * p:D * (p + width)]
+            X[:, D * p + np.array(pcols, int)] = (-_matmul_mod(rows[:, :, :seg.shape[1]], seg)) % PRIME
     return rank, X
 
 
@@ -1096,9 +1142,14 @@ def modular_generic(mechanism: Mechanism, draws: int = DRAWS, seed: int = 0) -> 
     rows = 0
     rates = sum(p.f for p in mechanism.pairs if mechanism.joints[p.index].type != "lines")
     try:
-        for _ in range(draws):
-            Ws, rows, lost = _constraint_rows(mechanism, rng)
-            rank, X = solve(mechanism, Ws, order, 2, rng)
+        drawn = [_constraint_rows(mechanism, rng) for _ in range(draws)]
+        rows = drawn[-1][1]
+        try:                                        # all draws in one stacked elimination
+            rank, X = solve(mechanism, [Ws for Ws, _, _ in drawn], order, 2, rng)
+            solved = [(rank, X[k]) for k in range(draws)]
+        except _Diverged:                           # they need different pivots: one by one
+            solved = [(r, X[0]) for r, X in (solve(mechanism, [Ws], order, 2, rng) for Ws, _, _ in drawn)]
+        for (rank, X), (_, _, lost) in zip(solved, drawn):
             results.append((rank + rates - lost, X))     # rank of the full system of this draw
     except _TooLarge as err:
         raise MechanismError(f"the exact generic rank is too large to compute here ({err}; "
