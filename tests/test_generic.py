@@ -330,3 +330,32 @@ def test_carried_rows_reduced_or_not_give_one_answer(monkeypatch, seed):
         assert (reductions > 0) == (slack == 0.0)
     assert answers[0] == answers[1] == answers[2]
     assert answers[0][1] < sum(p.constraints for p in m.pairs)          # it is overconstrained
+
+
+def _two_triangles(link: list[Joint]) -> Mechanism:
+    """Two planar triangles of pinned bodies (each rigid: 3 bodies, 3 pins, 3 * 2 - 3 * 2 = 0),
+    ``g a b`` (with the fixed body) and ``c d e``, joined by the joints ``link``."""
+    pin = lambda a, b: Joint("R", (a, b), point=[0.0, 0.0])  # noqa: E731
+    return Mechanism([pin("g", "a"), pin("a", "b"), pin("b", "g"), pin("c", "d"), pin("d", "e"), pin("e", "c"),
+                      *link], motion="planar", ground="g")
+
+
+def test_contraction_keeps_two_rigid_subsystems_apart():
+    # the triangle c d e turns about the pin a-c: two merged bodies, one pin between them (by hand:
+    # n = 2, m = 1, sum f = 1, F = 3 (2 - 1 - 1) + 1 = 1)
+    m = _two_triangles([Joint("R", ("a", "c"), point=[0.0, 0.0])])
+    c = contract_rigid_subsystems(m)
+    assert (c.n, c.m, c.sum_f, c.mobility) == (2, 1, 1, 1)
+    assert c.merged == [["g", "a", "b"], ["c", "d", "e"]]
+
+
+def test_contraction_counts_a_joint_without_constraints_as_none():
+    # a free joint (the three planar twists: no constraint) next to a pin between the two triangles:
+    # the pair carries 0 + 2 constraints, one freedom (by hand: n = 2, m = 1, sum f = 1, F = 1)
+    free = Joint("twists", ("a", "c"), twists=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    m = _two_triangles([free, Joint("R", ("b", "d"), point=[0.0, 0.0])])
+    assert [p.constraints for p in m.pairs][6:] == [0, 2]
+    c = contract_rigid_subsystems(m)
+    assert (c.n, c.m, c.sum_f, c.mobility) == (2, 1, 1, 1)
+    alone = contract_rigid_subsystems(_two_triangles([free]))     # the free joint alone: 3 freedoms
+    assert (alone.n, alone.m, alone.sum_f, alone.mobility) == (2, 1, 3, 3)

@@ -168,9 +168,10 @@ def test_counting_theorem_needs_planar_revolute_pins():
     assert counting_theorem(Mechanism(with_slider, motion="planar")) is None
     unshared = [Joint("R", ("A", "B")), Joint("R", ("B", "C")), Joint("R", ("C", "D")), Joint("R", ("D", "A"))]
     assert counting_theorem(Mechanism(unshared, motion="planar")) == METHOD_TAY
-    with pytest.raises(MechanismError, match="planar"):
+    message = r"^Laman's theorem needs a planar mechanism whose joints are all type 'R'$"
+    with pytest.raises(MechanismError, match=message):
         laman_generic(Mechanism(shared, motion="spherical"))
-    with pytest.raises(MechanismError, match="'R'"):
+    with pytest.raises(MechanismError, match=message):
         laman_generic(Mechanism(with_slider, motion="planar"))
 
 
@@ -284,3 +285,28 @@ def test_contraction_reproduces_laman(m):
     if m is None:
         return
     assert contract_rigid_subsystems(m).mobility == generic_mobility(m).mobility
+
+
+def test_laman_game_brings_a_pebble_past_a_directed_cycle():
+    # a Henneberg sequence (triangle 3 5 6, then 1 on 6 and 5, 7 on 5 and 1, 0 on 3 and 1) and two pendant
+    # bars 4-0, 7-2, in an order whose pebble search from 0 meets a directed cycle before a free pebble
+    # (a search that forgets a visited vertex goes round it for ever)
+    edges = [(3, 6), (3, 5), (7, 2), (7, 5), (1, 6), (4, 0), (0, 3), (6, 5), (5, 1), (0, 1), (1, 7)]
+    game = LamanGame(8)
+    assert all(game.add_edge(a, b) for a, b in edges) and game.accepted == 11 == laman_rank(8, edges)
+    assert game.components() == [[0, 1, 3, 5, 6, 7], [0, 4], [2, 7]]   # 6 vertices, 9 = 2 * 6 - 3 bars
+
+
+def test_rigid_subsystems_come_ground_first_then_in_body_order():
+    # three rigid triangles of bodies: the fixed body's z y x, then a d e and b c f, ordered by their first
+    # body (a before b), not by name (z last) nor by their second body (c before d); by hand, 9 bodies and
+    # 11 pins: F = 3 * 8 - 2 * 11 = 2 (the two triangles turn about the pins z-a and d-b)
+    pin = lambda a, b: Joint("R", (a, b))  # noqa: E731
+    m = Mechanism([pin("z", "a"), pin("b", "c"), pin("a", "d"), pin("d", "e"), pin("e", "a"), pin("c", "f"),
+                   pin("f", "b"), pin("d", "b"), pin("z", "y"), pin("y", "x"), pin("x", "z")],
+                  motion="planar", ground="z")
+    assert m.bodies == ["z", "a", "b", "c", "d", "e", "f", "y", "x"]
+    for g in (laman_generic(m), _count(m), modular_generic(m)):
+        assert (g.mobility, g.rank, g.constraints, g.redundant) == (2, 22, 22, 0)
+        assert g.rigid_subsystems == [["z", "y", "x"], ["a", "d", "e"], ["b", "c", "f"]]
+        assert g.immobile == ["z", "y", "x"]

@@ -302,15 +302,6 @@ class PebbleGame:
                 out[i] = self.find(z)
         return out
 
-    def _remove_edge(self, p: int, w: int) -> None:
-        """Remove one edge p -> w (w a representative) from out[p]."""
-        out = self._heads(p)
-        for i, z in enumerate(out):
-            if z == w:
-                del out[i]
-                return
-        raise AssertionError("edge not found")  # pragma: no cover
-
     # -- pebble moves -------------------------------------------------------
     def _find_pebble(self, x: int, locked: int) -> bool:
         """Bring one free pebble to ``x`` along a directed path (never taking ``locked``'s)."""
@@ -597,20 +588,15 @@ class LamanGame:
         self.accepted += 1
 
     def _detect(self, u: int, v: int) -> None:
-        """After ``u v`` was accepted (three free pebbles on u and v): record its new component, if any."""
+        """After ``u v`` was accepted (three free pebbles on u and v): record its component.
+
+        :meth:`add_edge` held all four pebbles on u and v before one covered the bar, so the bar is
+        the only out-edge of u and v: their reach is ``{u, v}``, holding only the three pebbles, and
+        rigid.  Every vertex that cannot reach a free pebble outside it joins it (Lee and Streinu's
+        component detection).
+        """
         peb, out = self.pebbles, self.out
         comp = {u, v}
-        stack = [u, v]
-        while stack:
-            for z in out[stack.pop()]:
-                if z not in comp:
-                    if peb[z]:
-                        self._new_component({u, v})   # no rigid set beyond the bar itself
-                        return
-                    comp.add(z)
-                    stack.append(z)
-        # reach(u, v) holds only the three pebbles on u and v: it is rigid.  Add every vertex
-        # that cannot reach a free pebble outside it (Lee and Streinu's component detection).
         free: set[int] = set()
         queue = [w for x in comp for w in self.nbr[x] if w not in comp]
         while queue:
