@@ -1059,8 +1059,10 @@ def _frontal(mechanism: Mechanism, Ws: list[list[np.ndarray]], order: list[str],
         if pcols:
             rows = PR.copy()
             rows[:, :, pcols] = 0                    # each pivot row: 1 at its pivot, 0 at the others
-            seg = X[:, D * p:D * (p + width)]
-            X[:, D * p + np.array(pcols, int)] = (-_matmul_mod(rows[:, :, :seg.shape[1]], seg)) % PRIME
+            live = _OR(_OR(rows, axis=0), axis=0).nonzero()[0]
+            if live.size:                            # (the rows are sparse: only up to their last nonzero)
+                seg = X[:, D * p:D * p + int(live[-1]) + 1]
+                X[:, D * p + np.array(pcols, int)] = (-_matmul_mod(rows[:, :, :seg.shape[1]], seg)) % PRIME
     return rank, X
 
 
