@@ -248,3 +248,13 @@ def test_length_scale_below_one_is_kept():
     small = Mechanism([R("a", "b", (0, 0)), R("b", "c", (0.2, 0)), R("c", "d", (0.2, 0.2)), R("d", "a", (0, 0.2))],
                       motion="planar")
     assert small.length_scale() == pytest.approx(0.1 * np.sqrt(2))
+
+
+def test_every_joint_field_is_kept_and_without_keeps_a_ground_that_is_not_first():
+    T = [[1.0, 0.0, 0.0]]
+    j = Joint("twists", ["a", "b"], name="T", twists=T, lines=None)
+    assert (j.type, j.bodies, j.name, j.twists) == ("twists", ("a", "b"), "T", T)
+    assert Mechanism([j], motion="planar").pairs[0].twists.tolist() == T
+    named = Mechanism([R("a", "b", (0, 0), name="A"), R("b", "c", (1, 0), name="B"), R("c", "a", (0, 1), name="A")],
+                      motion="planar", ground="c")
+    assert named.without("A").ground == "c"                  # the kept joint B lists b first
