@@ -22,6 +22,8 @@ Goals (never asserted in the tests; each record says whether it holds):
 
     python benchmarks/bench_speed.py            # full sizes, writes the recorded results
     python benchmarks/bench_speed.py --quick    # tiny sizes, a smoke run (nothing written)
+    python benchmarks/bench_speed.py --profile generic 40   # one script's whole process under cProfile and
+                                                            # -X importtime (nothing written)
 """
 
 from __future__ import annotations
@@ -276,12 +278,42 @@ def run(quick: bool = False, repeat: int | None = None, only: set[str] | None = 
     return res
 
 
+def profile(script: str, N: int, top: int = 30) -> None:
+    """Run one measured script (a key of :data:`SCRIPTS`, at size ``N``) once, as :func:`process` does, under
+    cProfile and ``-X importtime``; print the functions by internal time and the slowest imports (nothing written)."""
+    import tempfile
+
+    compile_sources()
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), **BLAS_ENV)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
+        f.write(SCRIPTS[script].replace("__N__", str(N)) + TAIL)
+    try:
+        proc = subprocess.run([sys.executable, "-X", "importtime", "-m", "cProfile", "-s", "tottime", f.name],
+                              capture_output=True, text=True, env=env, cwd=ROOT)
+    finally:
+        os.unlink(f.name)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{script} failed: {proc.stderr.strip().splitlines()[-1:]}")
+    lines = proc.stdout.splitlines()
+    start = next((k for k, line in enumerate(lines) if "ncalls" in line), 0)
+    print("\n".join(lines[max(start - 4, 0):start + top]))
+    imports = [line.split("|") for line in proc.stderr.splitlines() if line.startswith("import time:")][1:]
+    slow = sorted(imports, key=lambda r: -int(r[1]))[:15]
+    print("slowest imports (cumulative microseconds):")
+    print("\n".join(f"  {int(r[1]):>8} {r[2].rstrip()}" for r in slow))
+
+
 def results_path() -> Path:
     """Where the recorded results live: package data of :mod:`mobilitylab.notebook` (read by the book)."""
     return ROOT / "mobilitylab" / "notebook" / "benchmark_results" / "speed.json"
 
 
 if __name__ == "__main__":
+    if "--profile" in sys.argv:
+        k = sys.argv.index("--profile")
+        profile(sys.argv[k + 1], int(sys.argv[k + 2]))
+        sys.exit(0)
     quick = "--quick" in sys.argv
     only = {a for a in sys.argv[1:] if not a.startswith("--")} or None
     result = run(quick=quick, only=only)
