@@ -822,7 +822,7 @@ def _gauss_jordan(M: np.ndarray, ncols: int, inplace: bool = False) -> tuple[np.
                 fz[:, i] = 0
             else:
                 fz = M[:, nz, c]
-            t = (fz * inv_p)[:, :, None] * row[:, None, :]   # float64
+            t = (fz * inv_p)[:, :, None] * row.astype(np.float64)[:, None, :]   # (the row cast once, not per entry)
             q = t.astype(np.int64)                    # truncation: the floor, as t >= 0
             q *= PRIME
             prod = fz[:, :, None] * row[:, None, :]   # wraps modulo 2^64, like q
