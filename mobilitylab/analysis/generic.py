@@ -1042,7 +1042,7 @@ def _frontal(mechanism: Mechanism, Ws: list[list[np.ndarray]], order: list[str],
         steps.append((p, pcols, R[:, prows], width))
         keep = _OR(_OR(R[:, :, D:], axis=2), axis=0) != 0   # the rows left for the next bodies (not zero)
         keep[prows] = False
-        carried = R[:, keep, D:]
+        carried = R[:, keep.nonzero()[0], D:]              # (an index array gathers faster than the mask)
         if carried.shape[1] > carried.shape[2] * (1 + ROW_SLACK):   # dependent rows: keep a basis
             Rc, _, pr = _gauss_jordan(carried, carried.shape[2])
             carried = Rc[:, pr]
