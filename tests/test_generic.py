@@ -12,6 +12,7 @@ from random_mechanisms import random_body_bar
 
 from mobilitylab.analysis.generic import (
     PebbleGame,
+    _count,
     contract_rigid_subsystems,
     generic_mobility,
 )
@@ -357,5 +358,23 @@ def test_contraction_counts_a_joint_without_constraints_as_none():
     assert [p.constraints for p in m.pairs][6:] == [0, 2]
     c = contract_rigid_subsystems(m)
     assert (c.n, c.m, c.sum_f, c.mobility) == (2, 1, 1, 1)
+    counted = _count(m)                       # the body count adds no bar for the free joint
+    assert (counted.mobility, counted.rank, counted.constraints) == (1, 14, 14)
     alone = contract_rigid_subsystems(_two_triangles([free]))     # the free joint alone: 3 freedoms
     assert (alone.n, alone.m, alone.sum_f, alone.mobility) == (2, 1, 3, 3)
+
+
+@pytest.mark.parametrize("n, k, edges, rank, components", [
+    # {0, 2, 3} carries 4 = 2 (3 - 1) edges (3-2 twice): tight; no other set is (by hand)
+    (6, 2, [(4, 1), (0, 3), (3, 2), (1, 3), (2, 0), (0, 5), (3, 2), (0, 4), (5, 4)], 9, [[0, 2, 3]]),
+    # 10 = 2 (6 - 1) independent edges: the whole graph is one component, found from a contracted part
+    (6, 2, [(4, 3), (4, 3), (4, 0), (1, 5), (5, 3), (4, 2), (1, 0), (1, 5), (0, 3), (5, 4), (0, 5), (4, 2),
+            (4, 2), (2, 3), (3, 4), (2, 4), (3, 4), (2, 1)], 10, [[0, 1, 2, 3, 4, 5]]),
+])
+def test_pebble_game_completes_its_contracted_components(n, k, edges, rank, components):
+    # the completion of contracted components (PebbleGame._expand) on two games it must grow
+    game = PebbleGame(n, k)
+    for a, b in edges:
+        game.add_edge(a, b)
+    assert game.accepted == brute_force_rank(n, edges, k) == rank
+    assert game.components() == components

@@ -310,3 +310,8 @@ def test_rigid_subsystems_come_ground_first_then_in_body_order():
         assert (g.mobility, g.rank, g.constraints, g.redundant) == (2, 22, 22, 0)
         assert g.rigid_subsystems == [["z", "y", "x"], ["a", "d", "e"], ["b", "c", "f"]]
         assert g.immobile == ["z", "y", "x"]
+    moved = m.with_ground("b")                          # the fixed body's triangle first, then by first body
+    assert moved.bodies == m.bodies
+    for g in (laman_generic(moved), _count(moved), modular_generic(moved)):
+        assert g.mobility == 2 and g.immobile == ["b", "c", "f"]
+        assert g.rigid_subsystems == [["b", "c", "f"], ["z", "y", "x"], ["a", "d", "e"]]
