@@ -309,15 +309,32 @@ def results_path() -> Path:
     return ROOT / "mobilitylab" / "notebook" / "benchmark_results" / "speed.json"
 
 
-if __name__ == "__main__":
-    if "--profile" in sys.argv:
-        k = sys.argv.index("--profile")
-        profile(sys.argv[k + 1], int(sys.argv[k + 2]))
-        sys.exit(0)
-    quick = "--quick" in sys.argv
-    only = {a for a in sys.argv[1:] if not a.startswith("--")} or None
-    result = run(quick=quick, only=only)
-    if not quick:
+RECORDS = ("instantaneous_framework_20", "instantaneous_framework_40", "instantaneous_quad_patch_100",
+           "generic_framework_40", "generic_patch_1e5", "generic_modular_1e3", "finite_folded_32", "startup")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The command line: ``--help`` and unknown options or record names exit before anything is measured."""
+    import argparse
+    ap = argparse.ArgumentParser(description="Measure the speed goals of issue 14 (writes the recorded results).")
+    ap.add_argument("records", nargs="*", metavar="RECORD",
+                    help=f"re-measure only these records and keep the others: {', '.join(RECORDS)}")
+    ap.add_argument("--quick", action="store_true", help="tiny sizes, a smoke run (nothing written)")
+    ap.add_argument("--profile", nargs=2, metavar=("SCRIPT", "N"),
+                    help=f"one script's whole process under cProfile and -X importtime: {', '.join(sorted(SCRIPTS))}")
+    args = ap.parse_args(argv)
+    if args.profile:
+        script, n = args.profile
+        if script not in SCRIPTS or not n.isdigit():
+            ap.error(f"--profile needs one of {', '.join(sorted(SCRIPTS))} and a size N (got {script!r} {n!r})")
+        profile(script, int(n))
+        return 0
+    bad = [r for r in args.records if r not in RECORDS]
+    if bad:
+        ap.error(f"unknown record {bad[0]!r} (records: {', '.join(RECORDS)})")
+    only = set(args.records) or None
+    result = run(quick=args.quick, only=only)
+    if not args.quick:
         if only and results_path().exists():          # re-measure some records, keep the others
             old = json.loads(results_path().read_text())
             old["records"].update(result["records"])
@@ -326,3 +343,8 @@ if __name__ == "__main__":
             result = old
         results_path().write_text(json.dumps(result, indent=1, default=str) + "\n")
         print(f"written to {results_path()}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
