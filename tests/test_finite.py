@@ -660,3 +660,131 @@ def test_twenty_thousand_joint_chain_fully_analysed_under_one_gigabyte(tmp_path)
     out = json.loads(res["out"])
     assert (out["generic"], out["instantaneous"], out["finite"], out["verdict"]) == (n, n, n, "mobile")
     assert res["rss_kb"] < 1024 * 1024, res["rss_kb"]           # the documented budget: 1 GB
+
+
+# The numerics of the finite analysis (``_numerics``) on their own: the rank cut-off, the minimum-norm step, the
+# Gauss-Newton corrector's exits and the continuation's stops (written for the mutation run of 2026-12-18).
+
+class _Flat:
+    """A two-variable stand-in for the scaled model: residual ``[x0^2]`` (a double root on the line x0 = 0), the
+    parabola ``x1 = 25 x0^2``, or a constant residual 1 with a zero Jacobian (nothing assembles anywhere)."""
+
+    sparse = False
+
+    def __init__(self, kind):
+        from mobilitylab.analysis.finite._numerics import _Scaled
+
+        self.kind, self.step = kind, lambda J, M, rhs: _Scaled.step(self, J, M, rhs)
+        self.model = type("M", (), {"nvars": 2})()
+
+    def eval(self, x):
+        if self.kind == "double root":
+            return np.array([x[0] ** 2]), np.array([[2 * x[0], 0.0]])
+        if self.kind == "parabola":
+            return np.array([x[1] - 25 * x[0] ** 2]), np.array([[-50 * x[0], 1.0]])
+        return np.array([1.0]), np.zeros((1, 2))
+
+    def rank_null(self, J, rtol, hint=None):
+        from mobilitylab.analysis.finite._numerics import _Scaled
+
+        return _Scaled.rank_null(self, J, rtol)
+
+    def rank(self, J, rtol, hint=None):
+        from mobilitylab.core.linalg import numerical_rank
+
+        return numerical_rank(J, rtol)
+
+
+def test_svd_rank_cut_off_and_shapes():
+    from mobilitylab.analysis.finite._numerics import _svd_rank
+
+    J = np.array([[1.0, 0], [0, 1e-9], [0, 0]])
+    assert _svd_rank(J, 1e-9)[0] == 1 and _svd_rank(J, 0.99e-9)[0] == 2           # s > rtol * s_max counts
+    assert _svd_rank(np.array([[1.0, 0], [0, 0]]), 1e-9)[0] == 1
+    assert _svd_rank(np.zeros((2, 2)), 1e-9)[0] == 0 and _svd_rank(np.array([[3.0, 4.0]]), 1e-9)[0] == 1
+    rank, U, s, Vt = _svd_rank(np.ones((3, 2)), 1e-9)
+    assert (rank, U.shape, Vt.shape) == (1, (3, 2), (2, 2)) and s.tolist() == pytest.approx([np.sqrt(6), 0])
+    assert _svd_rank(np.ones((3, 2)), 1e-9, left=True)[1].shape == (3, 3)         # the full U for the left null space
+    assert _svd_rank(np.ones((2, 3)), 1e-9)[3].shape == (3, 3)                    # Vt complete for a wide J
+
+
+def test_lstsq_is_the_minimum_norm_step_with_a_relative_cut_off_of_1e_12():
+    from mobilitylab.analysis.finite._numerics import _lstsq
+
+    assert _lstsq(np.array([[1.0, 1.0]]), np.array([2.0])).tolist() == pytest.approx([1, 1])
+    assert _lstsq(np.array([[1.0, 0], [0, 1e-13]]), np.array([1.0, 1.0])).tolist() == pytest.approx([1, 0])
+    assert _lstsq(np.array([[1.0, 0], [0, 1e-11]]), np.array([1.0, 1.0])).tolist() == pytest.approx([1, 1e11])
+
+
+def _four_bar_numerics():
+    from mobilitylab.analysis.finite._numerics import _Scaled
+
+    sm = _Scaled(LoopModel(build("planar four-bar")))
+    rank, N = sm.rank_null(sm.eval(np.zeros(4))[1], 1e-9)
+    assert rank == 3 and N.shape == (4, 1)
+    return sm, N[:, 0]
+
+
+def test_gauss_newton_corrector_exits():
+    from mobilitylab.analysis.finite._numerics import _correct
+
+    sm, t = _four_bar_numerics()
+    # at the assembled start no step is taken: converged after 0 iterations with residual 0
+    ok, x, res, it = _correct(sm, np.zeros(4), t[:, None], np.array([0.0]), 1e-8, np.inf)
+    assert (ok, x.tolist(), res, it) == (True, [0, 0, 0, 0], 0.0, 0)
+    # off the configuration curve, on the slice t.x = 0.05: back on the curve, on the slice, residual <= tol
+    y = 0.05 * t + 0.01
+    ok, x, res, it = _correct(sm, y, t[:, None], np.array([t @ y]), 1e-8, np.inf)
+    assert ok and 1 <= it <= 10 and res <= 1e-8 and abs(t @ x - t @ y) < 1e-12
+    assert np.linalg.norm(sm.eval(x)[0]) == pytest.approx(res, abs=1e-15)
+    # nothing assembles: the residual stays 1, so after 6 steps without halving in 3 it stagnates
+    ok, x, res, it = _correct(_Flat("nothing"), np.zeros(2), np.array([[1.0], [0.0]]), np.array([0.0]), 1e-8, np.inf)
+    assert (ok, res, it) == (False, 1.0, 6)
+    ok, x, res, it = _correct(sm, y, t[:, None], np.array([t @ y]), 1e-8, radius=1e-3)    # outside the radius
+    assert (ok, it) == (False, 0) and res > 1e-8
+    # a double root converges only linearly (rate 1/2): given up after MAX_NEWTON steps, residual 4^-40
+    ok, x, res, it = _correct(_Flat("double root"), np.array([1.0, 0.0]), np.array([[0.0], [1.0]]), np.array([0.0]),
+                              1e-30, np.inf)
+    assert (ok, it) == (False, finite_mod.MAX_NEWTON) and res == pytest.approx(0.25 ** 40, rel=1e-6)
+    assert x.tolist() == pytest.approx([0.5 ** 40, 0.0], rel=1e-6)
+
+
+def test_continuation_steps_and_stops():
+    from mobilitylab.analysis.finite._numerics import _continue
+
+    sm, t = _four_bar_numerics()
+    for h in (0.05, 1e-4):
+        xs, ranks, res, stopped = _continue(sm, np.zeros(4), t, 5, h, 1e-9, 1e-8)
+        assert stopped is None and len(xs) == 6 and ranks == [3] * 6 and len(res) == 6 and res[0] == 0.0, h
+        steps = [float(np.linalg.norm(b - a)) for a, b in zip(xs, xs[1:])]
+        assert all(abs(d - h) < 1e-4 * h for d in steps), (h, steps)                # pseudo-arclength steps of h
+        assert (xs[1] - xs[0]) @ t > 0 and all(r <= 1e-8 for r in res), h           # forward along t, assembled
+        assert all(np.linalg.norm(sm.eval(x)[0]) <= 1e-8 for x in xs), h
+    # a direction with no first-order part: stopped at once
+    other = np.linalg.svd(t[None, :])[2][1]
+    xs, ranks, res, stopped = _continue(sm, np.zeros(4), other, 5, 0.05, 1e-9, 1e-8)
+    assert (len(xs), ranks, stopped) == (1, [3], "the direction of motion left the space of first-order motions")
+    # a rigid triangle has no first-order motion
+    tri = _Scaled_of(Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0)),
+                                Joint("R", ("b", "f"), point=(0, 1))], motion="planar"))
+    xs, ranks, res, stopped = _continue(tri, np.zeros(3), np.ones(3), 5, 0.05, 1e-9, 1e-8)
+    assert (len(xs), ranks, stopped) == (1, [3], "no first-order motion at this configuration")
+    # nothing assembles ahead: five halvings of the step, then stopped
+    xs, ranks, res, stopped = _continue(_Flat("nothing"), np.zeros(2), np.array([1.0, 0]), 5, 0.05, 1e-9, 1e-8)
+    assert (len(xs), ranks, res, stopped) == (1, [0], [1.0], "the corrector found no assembled configuration ahead")
+
+
+def _Scaled_of(m):
+    from mobilitylab.analysis.finite._numerics import _Scaled
+
+    return _Scaled(LoopModel(m))
+
+
+def test_continuation_halves_a_step_whose_correction_is_not_below_half_the_step():
+    """On the parabola x1 = 25 x0^2 from the origin along (1, 0), the corrector moves the predictor (h, 0) by 25 h^2:
+    0.0625 for h = 0.05 and 0.015625 for 0.025 (not below h / 2), 0.00390625 for 0.0125 (accepted)."""
+    from mobilitylab.analysis.finite._numerics import _continue
+
+    xs, ranks, res, stopped = _continue(_Flat("parabola"), np.zeros(2), np.array([1.0, 0]), 1, 0.05, 1e-9, 1e-8)
+    assert stopped is None and len(xs) == 2 and ranks == [1, 1]
+    assert xs[1].tolist() == pytest.approx([0.0125, 0.00390625], abs=1e-12)
