@@ -378,3 +378,29 @@ def test_pebble_game_completes_its_contracted_components(n, k, edges, rank, comp
         game.add_edge(a, b)
     assert game.accepted == brute_force_rank(n, edges, k) == rank
     assert game.components() == components
+
+
+def test_pebble_game_components_asked_for_between_edges():
+    # components() completes the contracted components; asked for after edges 5, 9 and 10, the game must
+    # still grow them later: the 12 edges are 2 (7 - 1) independent ones, so the end is one component
+    edges = [(5, 1), (1, 5), (3, 4), (3, 2), (3, 1), (2, 6), (0, 5), (2, 0), (2, 4), (3, 6), (5, 0), (3, 2)]
+    game = PebbleGame(7, 2)
+    seen = {}
+    for i, (a, b) in enumerate(edges, 1):
+        game.add_edge(a, b)
+        if i in (5, 9, 10, 12):
+            assert game.accepted == brute_force_rank(7, edges[:i], 2) == i
+            seen[i] = game.components()
+    assert seen == {5: [[1, 5]], 9: [[1, 5]], 10: [[1, 5]], 12: [list(range(7))]}
+
+
+def test_front_work_of_the_wedge_by_hand_and_both_sides_of_its_limit(monkeypatch):
+    # wedge, bodies w1 w2 eliminated in turn (D = 3): the first front spans both bodies (6 columns, 6 rows:
+    # 3 * 36 multiply-adds, 36 numbers), the second one body (3 * 9): 135 multiply-adds in all
+    import mobilitylab.analysis.generic as G
+    m = mechanism_from_dict(WEDGE)
+    assert G._front_work(m, ["w1", "w2"]) == (135.0, 36) == G._front_work(m, ["w2", "w1"])
+    monkeypatch.setattr(G, "MAX_FRONT_WORK", 135)                   # at the limit: the exact rank
+    assert generic_mobility(m).exact
+    monkeypatch.setattr(G, "MAX_FRONT_WORK", 134)                   # just below it: the labelled count
+    assert not generic_mobility(m).exact
