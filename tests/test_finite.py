@@ -788,3 +788,45 @@ def test_continuation_halves_a_step_whose_correction_is_not_below_half_the_step(
     xs, ranks, res, stopped = _continue(_Flat("parabola"), np.zeros(2), np.array([1.0, 0]), 1, 0.05, 1e-9, 1e-8)
     assert stopped is None and len(xs) == 2 and ranks == [1, 1]
     assert xs[1].tolist() == pytest.approx([0.0125, 0.00390625], abs=1e-12)
+
+
+def test_finite_motion_by_hand():
+    """The path's bookkeeping (written for the mutation run of 2026-12-18): the default direction's sign, the
+    direction given in joint units, the relative cut-off of its projection, the rigid and the loop-free cases."""
+    m = build("planar four-bar")
+    path = finite_motion(m, steps=2, step=0.05)
+    assert len(path) == 3 and path.labels == LoopModel(m).labels and path.step == 0.05
+    assert path.ranks == [3, 3, 3] and path.mobilities == [1, 1, 1] and path.residuals[0] == 0.0
+    d1 = path.q[1]
+    assert d1[np.argmax(np.abs(d1))] > 0                                   # the largest entry of the flex is positive
+    assert path.distance() == pytest.approx(0.1, rel=1e-3)
+    model = LoopModel(m)
+    flex = np.linalg.svd(model.jacobian(np.zeros(4)))[2][3]
+    orth = np.linalg.svd(flex[None, :])[2][1]
+    for d, ok in [(1e-8 * flex, True), (1e-10 * flex, False),             # |d| < 1: the cut-off is 1e-9 absolute
+                  (1e6 * orth + 1e-2 * flex, True), (1e6 * orth + 1e-4 * flex, False)]:   # else 1e-9 |d|
+        if ok:
+            assert len(finite_motion(m, steps=1, step=0.05, direction=d)) == 2
+        else:
+            with pytest.raises(MechanismError, match=r"^direction is not a first-order motion of the mechanism "
+                                                     r"\(its projection onto the flexes is zero\)$"):
+                finite_motion(m, steps=1, direction=d)
+    with pytest.raises(MechanismError, match=r"^direction must have 4 joint variables \(.*\), got shape \(2,\)$"):
+        finite_motion(m, direction=[1, 0])
+    # an open R-R-P chain, length scale 25: the direction (0, 1 rad, 25 lengths) is (0, 1, 1) in dimensionless
+    # variables, so the first step of 0.05 is 0.05 (0, 1, 1) / sqrt(2), the slide times 25
+    rrp = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(30, 40)),
+                     Joint("P", ("b", "c"), axis=(1, 0))], motion="planar")
+    assert LoopModel(rrp).var_scale.tolist() == [1, 1, 25]
+    p = finite_motion(rrp, steps=1, step=0.05, direction=[0, 1, 25])
+    assert np.allclose(p.q[1], [0, 0.05 / np.sqrt(2), 25 * 0.05 / np.sqrt(2)], atol=1e-12)
+    assert p.distance() == pytest.approx(0.05, rel=1e-12)                  # dimensionless: slides in length scales
+    # rigid: one configuration; no loops: the first joint turns by the step
+    tri = Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0)),
+                     Joint("R", ("b", "f"), point=(0, 1))], motion="planar")
+    rigid = finite_motion(tri, step=0.05)
+    assert (rigid.q.tolist(), rigid.ranks, rigid.mobilities, rigid.residuals, rigid.step, rigid.stopped) == (
+        [[0, 0, 0]], [3], [0], [0.0], 0.05, "no first-order motion (rigid)")
+    chain = finite_motion(Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0))],
+                                    motion="planar"), steps=2, step=0.05)
+    assert np.allclose(chain.q, [[0, 0], [0.05, 0], [0.1, 0]], atol=1e-12) and chain.mobilities == [2, 2, 2]
