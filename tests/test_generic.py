@@ -404,3 +404,19 @@ def test_front_work_of_the_wedge_by_hand_and_both_sides_of_its_limit(monkeypatch
     assert generic_mobility(m).exact
     monkeypatch.setattr(G, "MAX_FRONT_WORK", 134)                   # just below it: the labelled count
     assert not generic_mobility(m).exact
+
+
+@pytest.mark.parametrize("kinds, mobility", [
+    # planar loops with slots (f = 2): Grübler by hand, no redundancy: 3 (k - 1) - sum(3 - f)
+    (("slot", "R", "R"), 1), (("slot", "slot", "R"), 2), (("slot", "P", "R", "R"), 2), (("slot", "slot", "slot"), 3)])
+def test_planar_slots_in_the_exact_rank(kinds, mobility):
+    rng = np.random.default_rng(7)
+    v = lambda: rng.normal(size=2).tolist()  # noqa: E731
+    geometry = {"R": lambda: dict(point=v()), "P": lambda: dict(axis=v()), "slot": lambda: dict(point=v(), axis=v())}
+    k = len(kinds)
+    m = Mechanism([Joint(kinds[i], (f"b{i}", f"b{(i + 1) % k}"), **geometry[kinds[i]]()) for i in range(k)],
+                  motion="planar")
+    g = modular_generic(m)
+    assert g.mobility == mobility == instantaneous_mobility(m).mobility       # random geometry: generic
+    assert g.rank == 3 * (k - 1) - mobility
+    assert g.rigid_subsystems == [] and g.immobile == ["b0"]                   # every joint of the loop moves
