@@ -420,3 +420,13 @@ def test_planar_slots_in_the_exact_rank(kinds, mobility):
     assert g.mobility == mobility == instantaneous_mobility(m).mobility       # random geometry: generic
     assert g.rank == 3 * (k - 1) - mobility
     assert g.rigid_subsystems == [] and g.immobile == ["b0"]                   # every joint of the loop moves
+
+
+def test_error_bound_of_a_lines_joint_by_hand():
+    # two bodies, one joint of two constraint lines: F = 6 - 2 = 4; the system has R = 2 rows (one per
+    # line, not D = 6), n = 2 bodies, both draws of full rank: (2R/p)^2 + n^2/2 ((2(R + D)/p)^2 + 1/p^2)
+    # = (16 + 2 (256 + 1)) / p^2 = 530 / p^2
+    m = Mechanism([Joint("lines", ("a", "b"), lines=[[[0, 0, 0], [1, 0, 0]], [[0, 1, 0], [0, 0, 1]]])])
+    g = modular_generic(m)
+    assert g.mobility == 4 and g.rank == 2
+    assert g.error_bound * PRIME ** 2 == pytest.approx(530, rel=1e-12)
