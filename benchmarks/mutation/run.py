@@ -200,9 +200,11 @@ def main(argv: list[str] | None = None) -> int:
     if (args.mutants or args.survivors) and len(modules) != 1:
         ap.error("--mutants and --survivors need exactly one module")
     scores_file = HERE / "scores.json"
-    scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
     for module in modules:
         r = run_module(module, Path(args.work), args.max_children, args.show, args.mutants, args.survivors)
+        # read the record only now: a run takes long, and the file may have changed meanwhile (a rebase
+        # bringing other modules' entries); only this module's entry is replaced
+        scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
         previous = scores.get(r["module"], {})
         r["runs"] = ([*previous.get("runs", []), {"date": r["date"], **r["this_run"]}]
                      if r["this_run"]["merged_with_earlier_runs"] else [{"date": r["date"], **r["this_run"]}])
