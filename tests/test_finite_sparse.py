@@ -26,12 +26,14 @@ from mobilitylab.mechanisms.catalogue import build, entries
 
 
 def _catalogue() -> list[Mechanism]:
+    """The catalogue's mechanisms that have a finite model: all but those with 'lines' or 'twists' joints."""
     out = []
     for name in entries():
         m = build(name)
         try:
             LoopModel(m)
-        except MechanismError:          # lines and twists joints: no finite model
+        except MechanismError as err:   # refused only for a joint without moved geometry, and said so
+            assert any(j.type in ("lines", "twists") for j in m.joints), f"{name}: {err}"
             continue
         out.append(m)
     return out

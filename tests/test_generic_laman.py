@@ -259,11 +259,14 @@ def test_laman_equals_the_exact_rank_on_random_bar_frameworks(seed):
     V = int(rng.integers(4, 12))
     edges = random_connected_pairs(rng, V, extra=int(rng.integers(0, V + 3)))
     m = bars_as_bodies(edges)
-    if seed % 2:                                  # and a body on three pins, where the model allows it
-        try:
-            m = bars_as_bodies(edges, [rng.choice(V, size=3, replace=False).tolist()])
-        except MechanismError:
-            pass
+    if seed % 2:                                  # and a body on three pins, which replaces the bars among them
+        for _ in range(100):                      # (two bodies can share only one joint)
+            pins = rng.choice(V, size=3, replace=False).tolist()
+            kept = [e for e in edges if not (e[0] in pins and e[1] in pins)]
+            if all(any(x in e for e in kept) for x in pins):       # each pin keeps a bar besides the body
+                break
+        m = bars_as_bodies(kept, [pins])
+        assert sum(f"bar{len(kept)}" in j.bodies for j in m.joints) == 3     # the body on three pins is there
     lam, e = laman_generic(m), modular_generic(m, seed=seed)
     assert (lam.mobility, lam.rigid_subsystems, lam.immobile) == (e.mobility, e.rigid_subsystems, e.immobile)
 
