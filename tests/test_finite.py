@@ -830,3 +830,50 @@ def test_finite_motion_by_hand():
     chain = finite_motion(Mechanism([Joint("R", ("f", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0))],
                                     motion="planar"), steps=2, step=0.05)
     assert np.allclose(chain.q, [[0, 0], [0.05, 0], [0.1, 0]], atol=1e-12) and chain.mobilities == [2, 2, 2]
+
+
+def test_prestress_and_tangent_cone_by_hand():
+    """The second-order helpers on 2 x 2 forms (written for the mutation run of 2026-12-18)."""
+    from mobilitylab.analysis.finite._second_order import _prestress, _tangent_cone
+
+    val, w = _prestress(np.array([np.eye(2)]), np.random.default_rng(0))
+    assert (val, w.tolist()) == (1.0, [1.0])                              # w = 1: the form itself, eigenvalues 1
+    # diag(w1 - w2, 3 w2 - w1) on the unit circle: the smallest eigenvalue is largest at w = (2, 1) / sqrt(5)
+    val, w = _prestress(np.array([np.diag([1.0, -1]), np.diag([-1.0, 3])]), np.random.default_rng(0))
+    assert 1 / np.sqrt(5) - 1e-3 < val <= 1 / np.sqrt(5) + 1e-12
+    assert np.allclose(w, np.array([2, 1]) / np.sqrt(5), atol=1e-2)
+    # a0^2 - a1^2 = 0: the two diagonals, once each up to sign, best first, objective 0
+    cone = _tangent_cone(np.array([np.diag([1.0, -1])]), 1.0, np.random.default_rng(0))
+    assert len(cone) == 2 and all(res <= finite_mod.CONE_TOL for _, res in cone)
+    assert sorted(round(abs(a[0] * a[1]), 9) for a, _ in cone) == [0.5, 0.5]
+    assert abs(float(cone[0][0] @ cone[1][0])) < 1e-9                     # the two diagonals, not one twice
+    assert _tangent_cone(np.array([np.eye(2)]), 1.0, np.random.default_rng(0)) == []
+    # the objective |Q(a, a)| / size is 1e-3 / size for 1e-3 I: above CONE_TOL = 1e-8 at size 1e4, below it at 1e6,
+    # where every direction counts (each start is kept unless it is within 1e-6 of an earlier one)
+    assert finite_mod.CONE_TOL == 1e-8
+    assert _tangent_cone(np.array([1e-3 * np.eye(2)]), 1e4, np.random.default_rng(0)) == []
+    every = _tangent_cone(np.array([1e-3 * np.eye(2)]), 1e6, np.random.default_rng(0))
+    assert len(every) > 2 and all(res == pytest.approx(1e-9) for _, res in every)
+
+
+def test_tangent_cone_of_many_forms_samples_their_eigenvector_starts():
+    """20 forms on 21 flexes (20 * 21 > 400 eigenvector starts, so a sample of them is used): whatever it returns
+    is a unit direction where every form vanishes to CONE_TOL, relative to the size."""
+    from mobilitylab.analysis.finite._second_order import _tangent_cone
+
+    rng = np.random.default_rng(3)
+    B = rng.normal(size=(20, 21, 21))
+    Qs = B + B.transpose(0, 2, 1)
+    size = float(max(np.linalg.norm(Q) for Q in Qs))
+    cone = _tangent_cone(Qs, size, np.random.default_rng(0))
+    for a, res in cone:
+        g = np.einsum("jab,a,b->j", Qs, a, a) / size
+        assert abs(np.linalg.norm(a) - 1) < 1e-12 and np.linalg.norm(g) == pytest.approx(res, abs=1e-15)
+        assert res <= finite_mod.CONE_TOL
+    assert len(cone) >= 1
+    assert len(cone) == len({tuple(np.round(np.sign(a[0]) * a, 6)) for a, _ in cone})      # distinct up to sign
+    # with the first row and column of every form zero, e1 is a zero of all of them (and here the only one found)
+    Qs[:, 0, :] = 0
+    Qs[:, :, 0] = 0
+    cone = _tangent_cone(Qs, size, np.random.default_rng(0))
+    assert len(cone) == 1 and np.allclose(np.abs(cone[0][0]), np.eye(21)[0], atol=1e-9)
