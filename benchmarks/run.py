@@ -29,9 +29,17 @@ def load(name: str):
 
 
 def main(argv: list[str]) -> int:
-    quick = "--quick" in argv
-    names = [a for a in argv if not a.startswith("--")] or sorted(
-        p.stem[len("bench_"):] for p in HERE.glob("bench_*.py"))
+    """The command line: ``--help``, an unknown option or an unknown benchmark exits before anything runs."""
+    import argparse
+    known = sorted(p.stem[len("bench_"):] for p in HERE.glob("bench_*.py"))
+    ap = argparse.ArgumentParser(description="Run the benchmarks and record their figures (package data).")
+    ap.add_argument("names", nargs="*", metavar="NAME", help=f"only these benchmarks: {', '.join(known)}")
+    ap.add_argument("--quick", action="store_true", help="small sizes, a smoke run (nothing written)")
+    args = ap.parse_args(argv)
+    bad = [n for n in args.names if n not in known]
+    if bad:
+        ap.error(f"unknown benchmark {bad[0]!r} (benchmarks: {', '.join(known)})")
+    quick, names = args.quick, args.names or known
     RESULTS.mkdir(exist_ok=True)
     failed = []
     for name in names:

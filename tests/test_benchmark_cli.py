@@ -1,4 +1,4 @@
-"""The speed benchmark's command line: asking for help or a typo never runs (and never writes) a measurement."""
+"""The benchmark command lines: asking for help or a typo never runs (and never writes) a measurement."""
 
 from __future__ import annotations
 
@@ -42,3 +42,16 @@ def test_named_records_are_passed_on(monkeypatch):
     monkeypatch.setattr(bench, "run", lambda quick, only: seen.append((quick, only)) or {})
     assert bench.main(["--quick", "startup", "generic_framework_40"]) == 0
     assert seen == [(True, {"startup", "generic_framework_40"})]
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["--bogus"], ["scalling"]])
+def test_the_benchmark_runner_exits_before_running_on_help_or_a_typo(argv, monkeypatch):
+    spec = importlib.util.spec_from_file_location("bench_run", ROOT / "benchmarks" / "run.py")
+    runner = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(runner)
+    loaded = []
+    monkeypatch.setattr(runner, "load", lambda name: loaded.append(name))
+    with pytest.raises(SystemExit) as exit_:
+        runner.main(argv)
+    assert exit_.value.code == (0 if argv == ["--help"] else 2)
+    assert loaded == []
