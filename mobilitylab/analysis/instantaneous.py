@@ -501,31 +501,34 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
         dependent = [system.row_names[i] for i in sorted(piv[rank:])]
     stresses: list[dict[str, np.ndarray]] | None = None
     if self_stress:
-        stresses = []
-        D = mechanism.D
-        for y in (U[:, rank:].T if rows else []):
-            yl = y.reshape(len(system.chords), D) * system.scale    # physical pairing with twists
-            wrench_rows = system.incidence.T @ yl                     # (m, D) per joint
-            entry = {}
-            for k, p in enumerate(mechanism.pairs):
-                w = wrench_rows[k]
-                if mechanism.motion == "spatial":
-                    wrench = np.concatenate([w[3:], w[:3]])           # (force, moment)
-                elif mechanism.motion == "planar":
-                    wrench = np.array([w[1], w[2], w[0]])             # (fx, fy, moment)
-                else:
-                    wrench = w.copy()                                 # moment about the centre
-                entry[p.key] = wrench
-            big = max((np.max(np.abs(v)) for v in entry.values()), default=0.0)
-            if big > 0:
-                entry = {k: v / big for k, v in entry.items()}
-            stresses.append(entry)
+        stresses = _dense_self_stresses(mechanism, system, U[:, rank:].T if rows else np.zeros((0, 0)))
     idle, idle_bodies = _idle(mechanism, system.scale, system.columns, rtol)
     return InstantaneousResult(mobility=mobility, defect=mobility - grub, grubler=grub, rank=rank,
                                rows=rows, sum_f=cols, dependent_rows=dependent,
                                self_stresses=stresses, idle=idle,
                                idle_bodies=idle_bodies, rtol=rtol,
                                singular_values=s, system=system)
+
+
+def _dense_self_stresses(mechanism: Mechanism, system: LoopSystem, Y: np.ndarray) -> list[dict[tuple, np.ndarray]]:
+    """The self-stresses from the left null vectors ``Y`` (one per row) of the loop matrix.
+
+    Each is keyed by pair (``PairJoint.key``), with the wrench ordered (force, moment) in space,
+    (fx, fy, moment) in the plane and the moment about the centre on the sphere, and scaled so
+    that its largest component is 1 in absolute value (a zero stress is left as it is).  All
+    stresses in one product, not one pair at a time (a folded patch has hundreds of each).
+    """
+    D = mechanism.D
+    if len(Y) == 0:
+        return []
+    yl = Y.reshape(len(Y), len(system.chords), D) * system.scale      # physical pairing with twists
+    W = system.incidence.T @ yl                                          # (stresses, pairs, D)
+    order = {"spatial": [3, 4, 5, 0, 1, 2], "planar": [1, 2, 0]}.get(mechanism.motion, list(range(D)))
+    W = W[:, :, order]
+    big = np.abs(W).max(axis=(1, 2), initial=0.0)
+    W[big > 0] /= big[big > 0, None, None]
+    keys = [p.key for p in mechanism.pairs]
+    return [dict(zip(keys, w)) for w in W]
 
 
 # --------------------------------------------------------------------------- sparse path
