@@ -92,6 +92,7 @@ def run(quick: bool = False, limit: float = 2.0, memory: bool = True) -> dict[st
     meches = {}
     for name, fn in ANALYSES.items():
         rows = []
+        fn(patch(sizes[0]))          # warm-up: lazy imports (scipy.linalg) are not the analysis's growth
         for K in sizes:
             if K not in meches:
                 meches[K] = patch(K)
