@@ -469,3 +469,14 @@ def test_sparse_norm_estimate_is_seeded_and_a_lower_bound_when_the_power_steps_h
     est = sparse_norm_estimate(M)
     assert cols < 0.99 <= est <= 1.0 + 1e-15 and est < 1.0 - 1e-9     # the power steps, not converged
     assert all(sparse_norm_estimate(M) == est for _ in range(3))
+
+
+def test_elimination_order_keeps_one_or_two_groups_as_given():
+    """Up to two groups no order makes fill, so none is computed (SuperLU would put the pair (0, 1) as 1, 0)."""
+    import scipy.sparse as sps
+
+    from mobilitylab.core.linalg import elimination_order
+
+    pair = sps.csr_matrix(np.array([[1.0, 1.0], [0.0, 1.0]]))
+    assert elimination_order(pair, np.arange(2)).tolist() == [0, 1]
+    assert elimination_order(pair, np.zeros(2, int)).tolist() == [0]
