@@ -510,25 +510,18 @@ def instantaneous_mobility(mechanism: Mechanism, rtol: float = DEFAULT_RTOL,
                                singular_values=s, system=system)
 
 
-def _dense_self_stresses(mechanism: Mechanism, system: LoopSystem, Y: np.ndarray) -> list[dict[tuple, np.ndarray]]:
+def _dense_self_stresses(mechanism: Mechanism, system: LoopSystem, Y: np.ndarray) -> list[dict[str, np.ndarray]]:
     """The self-stresses from the left null vectors ``Y`` (one per row) of the loop matrix.
 
-    Each is keyed by pair (``PairJoint.key``), with the wrench ordered (force, moment) in space,
-    (fx, fy, moment) in the plane and the moment about the centre on the sphere, and scaled so
-    that its largest component is 1 in absolute value (a zero stress is left as it is).  All
-    stresses in one product, not one pair at a time (a folded patch has hundreds of each).
+    The joint wrenches of all of them in one product (a folded patch has hundreds of stresses and of
+    pairs), then each one as ``_wrench_dict`` makes it for the sparse path: keyed by
+    ``PairJoint.key``, ordered (force, moment), largest entry 1.
     """
-    D = mechanism.D
     if len(Y) == 0:
         return []
-    yl = Y.reshape(len(Y), len(system.chords), D) * system.scale      # physical pairing with twists
-    W = system.incidence.T @ yl                                          # (stresses, pairs, D)
-    order = {"spatial": [3, 4, 5, 0, 1, 2], "planar": [1, 2, 0]}.get(mechanism.motion, list(range(D)))
-    W = W[:, :, order]
-    big = np.abs(W).max(axis=(1, 2), initial=0.0)
-    W[big > 0] /= big[big > 0, None, None]
+    yl = Y.reshape(len(Y), len(system.chords), mechanism.D) * system.scale      # physical pairing with twists
     keys = [p.key for p in mechanism.pairs]
-    return [dict(zip(keys, w)) for w in W]
+    return [_wrench_dict(w, keys, mechanism.motion) for w in system.incidence.T @ yl]   # (pairs, D) each
 
 
 # --------------------------------------------------------------------------- sparse path
