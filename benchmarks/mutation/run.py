@@ -78,10 +78,20 @@ only_mutate = ["mobilitylab/{module}"]
 pytest_add_cli_args_test_selection = {tests}
 pytest_add_cli_args = ["-p", "no:cacheprovider", "-p", "no:nbval", "-o", "addopts=", "-x", "-q"]
 also_copy = ["conftest.py", "tests/"]
+timeout_multiplier = {timeout_multiplier}
 """
 
 
-def _stage(module: str, work: Path) -> Path:
+def _mutmut() -> str:
+    """The mutmut of this interpreter's environment (so the venv need not be activated), else the PATH's."""
+    here = Path(sys.executable).with_name("mutmut")
+    found = str(here) if here.exists() else shutil.which("mutmut")
+    if found is None:
+        raise SystemExit("mutmut is not installed: python -m pip install -r requirements-dev.txt")
+    return found
+
+
+def _stage(module: str, work: Path, timeout_multiplier: float = 5.0) -> Path:
     stage = work / module.replace("/", "_").removesuffix(".py")
     if stage.exists():
         shutil.rmtree(stage)
@@ -91,12 +101,13 @@ def _stage(module: str, work: Path) -> Path:
     shutil.copytree(ROOT / "tests", stage / "tests", ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copy2(ROOT / "conftest.py", stage / "conftest.py")
     (stage / "pytest.ini").write_text("[pytest]\n")
-    (stage / "pyproject.toml").write_text(PYPROJECT.format(module=module, tests=json.dumps(MODULES[module])))
+    (stage / "pyproject.toml").write_text(PYPROJECT.format(
+        module=module, tests=json.dumps(MODULES[module]), timeout_multiplier=float(timeout_multiplier)))
     return stage
 
 
 def _results(stage: Path, env: dict) -> dict[str, str]:
-    out = subprocess.run(["mutmut", "results", "--all", "true"], cwd=stage, env=env, capture_output=True,
+    out = subprocess.run([_mutmut(), "results", "--all", "true"], cwd=stage, env=env, capture_output=True,
                          text=True)
     status: dict[str, str] = {}
     for line in out.stdout.splitlines():
@@ -111,7 +122,8 @@ def _status_file(module: str, work: Path) -> Path:
 
 
 def run_module(module: str, work: Path, max_children: int, show: int = 40,
-               mutants: list[str] | None = None, survivors_only: bool = False) -> dict:
+               mutants: list[str] | None = None, survivors_only: bool = False,
+               timeout_multiplier: float = 5.0) -> dict:
     """Stage ``module``, run mutmut on it, collect the verdicts.
 
     All mutants, or only the names/globs in ``mutants`` and (``survivors_only``)
@@ -127,10 +139,10 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
         if not old:
             raise SystemExit(f"--survivors: no verdicts of an earlier run of {module} in {work}")
         patterns += sorted(k for k, v in old.items() if v in ("survived", "suspicious"))
-    stage = _stage(module, work)
+    stage = _stage(module, work, timeout_multiplier)
     env = dict(os.environ, PYTHONPATH=str(stage), MOBILITYLAB_NO_LIVE="1")
     started = _dt.datetime.now(_dt.timezone.utc)
-    proc = subprocess.run(["mutmut", "run", "--max-children", str(max_children), *patterns], cwd=stage,
+    proc = subprocess.run([_mutmut(), "run", "--max-children", str(max_children), *patterns], cwd=stage,
                           env=env, capture_output=True, text=True)
     fresh = _results(stage, env)
     if patterns:
@@ -150,7 +162,7 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
     lines = []
     for k, name in enumerate(survivors):
         if k < show:
-            diff = subprocess.run(["mutmut", "show", name], cwd=stage, env=env, capture_output=True, text=True)
+            diff = subprocess.run([_mutmut(), "show", name], cwd=stage, env=env, capture_output=True, text=True)
             lines.append(f"# {name}: {status[name]}\n" + diff.stdout.rstrip())
         else:
             lines.append(f"# {name}: {status[name]} (diff: mutmut show {name}, in {stage})")
@@ -161,13 +173,14 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
     not_checked = counts.get("not checked", 0)
     return {"module": f"mobilitylab/{module}", "tests": MODULES[module], "date": started.date().isoformat(),
             "mutants": len(status), "killed": killed, "survived": counts.get("survived", 0),
+            "timeouts": counts.get("timeout", 0),
             "no_tests": counts.get("no tests", 0), "not_checked": not_checked, "partial": bool(not_checked),
             "other": {k: v for k, v in counts.items()
                       if k not in ("killed", "timeout", "survived", "no tests", "not checked")},
             "score": round(killed / judged, 4) if judged else None, "seconds": round(seconds),
             "this_run": {"mutants_run": len(ran), "seconds": round(seconds), "load": os.getloadavg()[0],
                          "merged_with_earlier_runs": bool(patterns)},
-            "mutmut_exit": proc.returncode, "mutmut": _version()}
+            "mutmut_exit": proc.returncode, "mutmut": _version(), "timeout_multiplier": timeout_multiplier}
 
 
 def _version() -> str:
@@ -187,6 +200,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="run only these mutant names or globs (one module), merged into the earlier verdicts")
     ap.add_argument("--survivors", action="store_true",
                     help="run only the survivors of the earlier runs (one module), merged into their verdicts")
+    ap.add_argument("--timeout-multiplier", type=float, default=5.0,
+                    help="a mutant is stopped (and counted killed, as a timeout) after 2 x this x (1 s + the "
+                         "CPU time its tests took unmutated); mutmut's default is 15, which lets a mutant that "
+                         "loops forever in the pebble game run for minutes (default: 5)")
     ap.add_argument("--show", type=int, default=40, help="survivors listed with their diff (the rest by name)")
     args = ap.parse_args(argv)
     if args.list:
@@ -201,7 +218,8 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--mutants and --survivors need exactly one module")
     scores_file = HERE / "scores.json"
     for module in modules:
-        r = run_module(module, Path(args.work), args.max_children, args.show, args.mutants, args.survivors)
+        r = run_module(module, Path(args.work), args.max_children, args.show, args.mutants, args.survivors,
+                       args.timeout_multiplier)
         # read the record only now: a run takes long, and the file may have changed meanwhile (a rebase
         # bringing other modules' entries); only this module's entry is replaced
         scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
