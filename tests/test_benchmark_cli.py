@@ -55,3 +55,31 @@ def test_the_benchmark_runner_exits_before_running_on_help_or_a_typo(argv, monke
         runner.main(argv)
     assert exit_.value.code == (0 if argv == ["--help"] else 2)
     assert loaded == []
+
+
+def _mutation_runner():
+    spec = importlib.util.spec_from_file_location("mutation_run", ROOT / "benchmarks" / "mutation" / "run.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_mutation_verdicts_survive_a_save_and_a_restore(tmp_path, monkeypatch):
+    run = _mutation_runner()
+    monkeypatch.setattr(run, "VERDICTS", tmp_path / "verdicts")
+    monkeypatch.setattr(run, "_version", lambda: "3.10.0")
+    stage, restored_stage = tmp_path / "stage", tmp_path / "again"
+    prefix = "mobilitylab.core.checks."
+    codes = {prefix + "x_f__mutmut_1": 1, prefix + "x_f__mutmut_2": 0, prefix + "x_f__mutmut_3": None,
+             prefix + "xǁAǁg__mutmut_1": -24, prefix + "xǁAǁg__mutmut_2": 33}
+    hashes = {"x_f": "abc", "xǁAǁg": "def"}
+    meta = run._meta_path(stage, "core/checks.py")
+    meta.parent.mkdir(parents=True)
+    meta.write_text(json.dumps({"exit_code_by_key": codes, "hash_by_function_name": hashes}))
+    assert run.save_verdicts(stage, "core/checks.py") == 4  # the mutant not run has no verdict
+    saved = json.loads((tmp_path / "verdicts" / "core_checks.json").read_text(encoding="utf-8"))
+    assert saved["exit_codes"] == {prefix + "x_f": [1, 0, None], prefix + "xǁAǁg": [-24, 33]}
+    assert run.restore_verdicts(restored_stage, "core/checks.py") == (codes, hashes)
+    back = json.loads(run._meta_path(restored_stage, "core/checks.py").read_text(encoding="utf-8"))
+    assert back["exit_code_by_key"] == codes and back["hash_by_function_name"] == hashes
+    assert run.restore_verdicts(tmp_path / "elsewhere", "core/io.py") == ({}, {})  # nothing kept for io

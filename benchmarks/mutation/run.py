@@ -34,6 +34,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -119,48 +120,122 @@ def _results(stage: Path, env: dict) -> dict[str, str]:
     return status
 
 
-def _status_file(module: str, work: Path) -> Path:
-    return work / (module.replace("/", "_").removesuffix(".py") + ".status.json")
+VERDICTS = HERE / "verdicts"
+
+
+def _meta_path(stage: Path, module: str) -> Path:
+    """Where mutmut keeps the verdicts of ``module`` in a staging copy."""
+    return stage / "mutants" / "mobilitylab" / (module + ".meta")
+
+
+def _verdicts_file(module: str) -> Path:
+    return VERDICTS / (module.replace("/", "_").removesuffix(".py") + ".json")
+
+
+def save_verdicts(stage: Path, module: str) -> int:
+    """Write the verdict of every mutant of ``module`` (and the hash of each function) to ``verdicts/``.
+
+    mutmut's exit codes, one list per function in mutant order (``null``: not run). Returns the number
+    of mutants with a verdict.
+    """
+    meta = json.loads(_meta_path(stage, module).read_text())
+    by_function: dict[str, dict[int, int | None]] = {}
+    for key, code in meta["exit_code_by_key"].items():
+        function, _, number = key.rpartition("__mutmut_")
+        by_function.setdefault(function, {})[int(number)] = code
+    exit_codes = {f: [codes.get(i) for i in range(1, max(codes) + 1)] for f, codes in sorted(by_function.items())}
+    VERDICTS.mkdir(exist_ok=True)
+
+    def lines(d: dict) -> str:  # one function a line
+        return ",\n".join(f" {json.dumps(k, ensure_ascii=False)}: {json.dumps(v, separators=(',', ':'))}"
+                           for k, v in d.items())
+
+    _verdicts_file(module).write_text(
+        f'{{"module": "mobilitylab/{module}", "mutmut": "{_version()}",\n"hash_by_function_name": {{\n'
+        f'{lines(dict(sorted(meta["hash_by_function_name"].items())))}\n}},\n"exit_codes": {{\n'
+        f'{lines(exit_codes)}\n}}}}\n', encoding="utf-8")
+    return sum(c is not None for codes in exit_codes.values() for c in codes)
+
+
+def restore_verdicts(stage: Path, module: str) -> tuple[dict[str, int | None], dict[str, str]]:
+    """Put the verdicts kept in ``verdicts/`` where mutmut reads them.
+
+    mutmut keeps a verdict only for a function whose code (its hash) is unchanged, and runs
+    the mutants of every changed or new function again; so a plain run resumes an
+    interrupted one, and after an edit re-runs what the edit touched.  Returns the
+    restored exit codes (by mutant name) and function hashes (empty if none are kept).
+    """
+    saved_file = _verdicts_file(module)
+    if not saved_file.exists():
+        return {}, {}
+    saved = json.loads(saved_file.read_text(encoding="utf-8"))
+    exit_codes = {f"{function}__mutmut_{i}": code for function, codes in saved["exit_codes"].items()
+                  for i, code in enumerate(codes, start=1)}
+    meta = _meta_path(stage, module)
+    meta.parent.mkdir(parents=True, exist_ok=True)
+    meta.write_text(json.dumps({"exit_code_by_key": exit_codes,
+                                "hash_by_function_name": saved["hash_by_function_name"],
+                                "durations_by_key": {}, "estimated_durations_by_key": {}}), encoding="utf-8")
+    return exit_codes, saved["hash_by_function_name"]
+
+
+SURVIVED = (0, 35)  # mutmut's exit codes of a survivor: tests passed, or "suspicious" (slower than expected)
 
 
 def run_module(module: str, work: Path, max_children: int, show: int = 40,
                mutants: list[str] | None = None, survivors_only: bool = False,
-               timeout_multiplier: float = 5.0) -> dict:
+               timeout_multiplier: float = 5.0, fresh: bool = False, minutes: float | None = None) -> dict:
     """Stage ``module``, run mutmut on it, collect the verdicts.
 
-    All mutants, or only the names/globs in ``mutants`` and (``survivors_only``)
-    the survivors of the previous run; a partial run is merged into the verdicts
-    kept in ``work`` from the previous runs (the verdicts of the mutants it ran
-    replace the old ones; the mutants of a glob that matches a changed function are
-    all run again).
+    The verdicts kept in ``verdicts/`` are restored first (unless ``fresh``), so a plain
+    run runs only the mutants without a verdict: those never run, and those of
+    functions changed since.  ``mutants`` (names or globs) and ``survivors_only`` (the
+    survivors in ``verdicts/``) run those mutants again, whatever their verdict.
+    ``minutes`` stops the run after that long (SIGINT to mutmut); what was judged is kept.
     """
-    status_file = _status_file(module, work)
-    old: dict[str, str] = json.loads(status_file.read_text()) if status_file.exists() else {}
+    stage = _stage(module, work, timeout_multiplier)
+    saved, saved_hashes = ({}, {}) if fresh else restore_verdicts(stage, module)
     patterns = list(mutants or [])
     if survivors_only:
-        if not old:
-            raise SystemExit(f"--survivors: no verdicts of an earlier run of {module} in {work}")
-        patterns += sorted(k for k, v in old.items() if v in ("survived", "suspicious"))
-    stage = _stage(module, work, timeout_multiplier)
+        if not saved:
+            raise SystemExit(f"--survivors: no verdicts of {module} in {_verdicts_file(module)} (run it first)")
+        survivors_before = sorted(k for k, c in saved.items() if c in SURVIVED)
+        if not survivors_before:
+            raise SystemExit(f"--survivors: {module} has no survivors")
+        patterns += survivors_before
     env = dict(os.environ, PYTHONPATH=str(stage), MOBILITYLAB_NO_LIVE="1")
     started = _dt.datetime.now(_dt.timezone.utc)
-    proc = subprocess.run([_mutmut(), "run", "--max-children", str(max_children), *patterns], cwd=stage,
-                          env=env, capture_output=True, text=True)
-    fresh = _results(stage, env)
-    if patterns:
-        ran = {k for k in fresh if any(fnmatch.fnmatchcase(k, p) for p in patterns)}
-        status = {k: v for k, v in old.items() if k in fresh and k not in ran}
-        status.update({k: fresh[k] for k in ran})
-        status.update({k: "not checked" for k in fresh if k not in status})
-    else:
-        ran, status = set(fresh), fresh
-    status_file.write_text(json.dumps(dict(sorted(status.items())), indent=0) + "\n")
+    log_file = work / (module.replace("/", "_").removesuffix(".py") + ".log")
+    stopped = False
+    with log_file.open("w") as log:
+        proc = subprocess.Popen([_mutmut(), "run", "--max-children", str(max_children), *patterns],
+                                cwd=stage, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
+        try:
+            proc.wait(timeout=None if minutes is None else 60 * minutes)
+        except subprocess.TimeoutExpired:  # the time budget is spent: stop, keep what was judged
+            stopped = True
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=120)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+    if not _meta_path(stage, module).exists():
+        raise SystemExit(f"mutmut wrote no verdicts for {module}: see {log_file}")
+    save_verdicts(stage, module)
+    meta = json.loads(_meta_path(stage, module).read_text())
+    codes, hashes = meta["exit_code_by_key"], meta["hash_by_function_name"]
+    changed = {f for f, h in hashes.items() if saved_hashes.get(f) != h}
+    ran = {k for k, c in codes.items() if c is not None and (
+        saved.get(k) is None or k.rpartition("__mutmut_")[0].rpartition(".")[2] in changed
+        or any(fnmatch.fnmatchcase(k, p) for p in patterns))}
+    status = _results(stage, env)
     counts: dict[str, int] = {}
-    for s in status.values():
-        counts[s] = counts.get(s, 0) + 1
+    for v in status.values():
+        counts[v] = counts.get(v, 0) + 1
     killed = counts.get("killed", 0) + counts.get("timeout", 0)
     judged = killed + counts.get("survived", 0) + counts.get("suspicious", 0)
-    survivors = sorted(k for k, s in status.items() if s in ("survived", "suspicious"))
+    survivors = sorted(k for k, v in status.items() if v in ("survived", "suspicious"))
     lines = []
     for k, name in enumerate(survivors):
         if k < show:
@@ -181,7 +256,7 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
                       if k not in ("killed", "timeout", "survived", "no tests", "not checked")},
             "score": round(killed / judged, 4) if judged else None, "seconds": round(seconds),
             "this_run": {"mutants_run": len(ran), "seconds": round(seconds), "load": os.getloadavg()[0],
-                         "merged_with_earlier_runs": bool(patterns)},
+                         "merged_with_earlier_runs": bool(saved), "stopped_at_time_limit": stopped},
             "mutmut_exit": proc.returncode, "mutmut": _version(), "timeout_multiplier": timeout_multiplier}
 
 
@@ -206,6 +281,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="a mutant is stopped (and counted killed, as a timeout) after 2 x this x (1 s + the "
                          "CPU time its tests took unmutated); mutmut's default is 15, which lets a mutant that "
                          "loops forever in the pebble game run for minutes (default: 5)")
+    ap.add_argument("--fresh", action="store_true",
+                    help="ignore the verdicts kept in benchmarks/mutation/verdicts/ and run every mutant")
+    ap.add_argument("--minutes", type=float, metavar="M",
+                    help="stop each module's run after M minutes, keeping (and recording) what was judged")
     ap.add_argument("--show", type=int, default=40, help="survivors listed with their diff (the rest by name)")
     args = ap.parse_args(argv)
     if args.list:
@@ -221,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
     scores_file = HERE / "scores.json"
     for module in modules:
         r = run_module(module, Path(args.work), args.max_children, args.show, args.mutants, args.survivors,
-                       args.timeout_multiplier)
+                       args.timeout_multiplier, args.fresh, args.minutes)
         # read the record only now: a run takes long, and the file may have changed meanwhile (a rebase
         # bringing other modules' entries); only this module's entry is replaced
         scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
