@@ -273,7 +273,9 @@ square roots of the eigenvalues of ``M^T M = sum P_k`` (each ``P_k`` has norm 1,
 ``s_max <= sqrt(e)``); an eigenvalue above ``1e-12 e`` means a smallest singular value above
 ``1e-6``, far above the rank threshold ``rtol * max(s_max, 1) <= 1e-9 sqrt(e)`` and far above
 the round-off of ``eigvalsh`` (about ``1e-16 e``).  The groups that pass this cheap screen get
-the exact test, batched."""
+the exact test, batched.  A larger ``rtol`` raises the bound to ``4 rtol^2 e``: the exact test keeps a
+group only if its smallest singular value is at most ``rtol sqrt(e)``, an eigenvalue of at most
+``rtol^2 e`` (at ``rtol = 1e-3`` two revolutes ``1e-4`` apart share their turn)."""
 
 
 def _block_rank(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape: tuple[int, int],
@@ -367,7 +369,7 @@ class _Screen:
         for start in range(0, len(ends), 20000):
             chunk = ends[start:start + 20000]
             lam = np.linalg.eigvalsh(P[chunk].sum(axis=1))[:, 0]
-            maybe = np.nonzero(lam <= _SCREEN * e)[0]
+            maybe = np.nonzero(lam <= max(_SCREEN, 4.0 * rtol * rtol) * e)[0]
             if not maybe.size:
                 continue
             s = np.linalg.svd(P[chunk[maybe]].reshape(len(maybe), e * D, D), compute_uv=False)
