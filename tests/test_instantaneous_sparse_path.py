@@ -17,7 +17,6 @@ from mobilitylab.analysis.instantaneous import (
     instantaneous_mobility,
 )
 from mobilitylab.core.errors import MechanismError
-from mobilitylab.core.linalg import numerical_rank
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.catalogue import build
 
@@ -269,10 +268,20 @@ def test_free_components_batch_the_one_twist_joints_together():
 
 
 def test_free_components_of_a_two_twist_joint_pivot_on_its_columns():
-    """Twists (1, 1, 0) and (0, 0.01, 1): a column-pivoted QR of them takes column 1 (norm 1.00005) and
-    then column 2, leaving component 0 free."""
-    S = np.array([[1.0, 1.0, 0.0], [0.0, 0.01, 1.0]])
+    """Twists (0.7, 0, -1) and (-1.5, -1.6, 0.1): a column-pivoted QR of them takes column 0 (norm 1.655,
+    against 1.6 and 1.005), then column 2 (left over 1.43 / 1.655 against 1.12 / 1.655 for column 1), so
+    component 1 is the free one; an orthonormal basis of the same plane would pivot on columns 1 and 2."""
+    S = np.array([[0.7, 0.0, -1.0], [-1.5, -1.6, 0.1]])
     [(ks, T, N)] = _free_components([S], 3)
-    assert N.tolist() == [[0]]
-    assert np.allclose(T[0, :, 0], [1.0, -1.0, 0.01])
-    assert numerical_rank(np.vstack([S, T[0].T])) == 3
+    assert N.tolist() == [[1]]
+    y0 = -1.6 / 1.43
+    assert np.allclose(T[0, :, 0], [y0, 1.0, 0.7 * y0])
+    assert np.abs(S @ T[0]).max() < 1e-15
+
+
+def test_free_components_of_one_twist_joints_with_a_zero_twist():
+    """A zero twist among one-twist joints: each is done alone, the zero one leaves every component free."""
+    out = _free_components([np.array([[0.0, 2.0, 1.0]]), np.zeros((1, 3))], 3)
+    assert [b[0].tolist() for b in out] == [[0], [1]]
+    assert out[0][2].tolist() == [[0, 2]] and np.allclose(out[0][1][0], [[1.0, 0.0], [0.0, -0.5], [0.0, 1.0]])
+    assert out[1][1][0].tolist() == np.eye(3).tolist() and out[1][2].tolist() == [[0, 1, 2]]
