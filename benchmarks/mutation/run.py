@@ -58,7 +58,8 @@ MODULES: dict[str, list[str]] = {
     "core/io.py": ["tests/test_io.py", "tests/test_hostile_files.py"],
     "analysis/grubler.py": ["tests/test_grubler.py"],
     "analysis/generic.py": ["tests/test_generic.py", "tests/test_generic_laman.py",
-                            *(t for t in ["tests/test_generic_modular.py", "tests/test_generic_pebble.py"]
+                            *(t for t in ["tests/test_generic_modular.py", "tests/test_generic_pebble.py",
+                                           "tests/test_generic_elimination.py"]
                               if (ROOT / t).exists())],
     "analysis/instantaneous.py": ["tests/test_instantaneous.py", "tests/test_instantaneous_tolerance.py",
                                   *(t for t in ["tests/test_instantaneous_equations.py",
