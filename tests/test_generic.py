@@ -370,6 +370,10 @@ def test_contraction_counts_a_joint_without_constraints_as_none():
     # 10 = 2 (6 - 1) independent edges: the whole graph is one component, found from a contracted part
     (6, 2, [(4, 3), (4, 3), (4, 0), (1, 5), (5, 3), (4, 2), (1, 0), (1, 5), (0, 3), (5, 4), (0, 5), (4, 2),
             (4, 2), (2, 3), (3, 4), (2, 4), (3, 4), (2, 1)], 10, [[0, 1, 2, 3, 4, 5]]),
+    # two components to complete, {0, 1, 2, 3} (6 = 2 (4 - 1) edges) and {4, 5, 6} (4 = 2 (3 - 1)): the
+    # completion of the first absorbs a contracted vertex, and the second must still be completed after it
+    (7, 2, [(3, 2), (5, 6), (0, 2), (2, 1), (0, 2), (3, 1), (5, 4), (4, 6), (1, 3), (6, 5)], 10,
+     [[0, 1, 2, 3], [4, 5, 6]]),
 ])
 def test_pebble_game_completes_its_contracted_components(n, k, edges, rank, components):
     # the completion of contracted components (PebbleGame._expand) on two games it must grow
@@ -430,3 +434,15 @@ def test_error_bound_of_a_lines_joint_by_hand():
     g = modular_generic(m)
     assert g.mobility == 4 and g.rank == 2
     assert g.error_bound * PRIME ** 2 == pytest.approx(530, rel=1e-12)
+
+
+def test_unknown_method_is_refused_by_name_and_the_fallback_says_not_exact(monkeypatch):
+    m = mechanism_from_dict(WEDGE)
+    with pytest.raises(MechanismError) as err:
+        generic_mobility(m, method="fast")
+    assert str(err.value) == "method must be 'auto', 'exact' or 'count', got 'fast'"
+    import mobilitylab.analysis.generic as G
+    monkeypatch.setattr(G, "MAX_FRONT_WORK", 10)
+    g = generic_mobility(m)
+    assert g.exact is False and g.mobility == 0 and g.method.startswith(f"{COUNT_ONLY} (the exact generic rank")
+    assert generic_mobility(m, method="count").exact is False     # no theorem covers sliders

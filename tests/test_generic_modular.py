@@ -169,3 +169,197 @@ def test_matmul_mod_of_stacks_and_of_long_sums():
                 for i in range(3)]
         assert out[k].tolist() == want
         assert G._matmul_mod(A[k], B[k]).tolist() == want
+
+
+# --------------------------------------------------------------------------- the constraint rows of one joint
+def _check_annihilator(S: np.ndarray, W: np.ndarray, rank: int) -> None:
+    """``W`` spans ``{w : S w = 0}`` mod p (plain Python): ``D - rank S`` rows, each solving S, independent."""
+    f, D = S.shape
+    assert rank == _rank_mod_p(S)
+    assert W.dtype == np.int64 and W.shape == (D - rank, D)
+    assert all(sum(int(a) * int(b) for a, b in zip(w, s)) % P == 0 for w in W for s in S)
+    assert _rank_mod_p(W) == D - rank
+
+
+def test_annihilator_of_one_joint_by_hand():
+    # S = (2, 4, 6): reduced (1, 2, 3), pivot column 0; the free columns 1, 2 give (-2, 1, 0), (-3, 0, 1)
+    W, rank = G._annihilator(np.array([[2, 4, 6]], np.int64))
+    assert rank == 1 and W.tolist() == [[P - 2, 1, 0], [P - 3, 0, 1]]
+    W, rank = G._annihilator(np.array([[0, 0, 2]], np.int64))      # pivot in the last column
+    assert rank == 1 and W.tolist() == [[1, 0, 0], [0, 1, 0]]
+    W, rank = G._annihilator(np.array([[1, 2, 3], [2, 4, 6]], np.int64))   # two twists, one freedom
+    assert rank == 1 and W.tolist() == [[P - 2, 1, 0], [P - 3, 0, 1]]
+    W, rank = G._annihilator(np.array([[1, 0, 5], [0, 1, 7]], np.int64))
+    assert rank == 2 and W.tolist() == [[P - 5, P - 7, 1]]
+
+
+# joints of one batch (f = 2, D = 6): generic ones, one whose first row is zero in the first joint's pivot
+# column (its second pivot is not zero), one of rank 1 (its second row a multiple of the first)
+_GOOD = [[2, 1, 0, 3, 0, 5], [0, 4, 1, 0, 2, 0]]
+_ZERO_FIRST_PIVOT = [[0, 3, 1, 0, 0, 1], [5, 1, 0, 0, 1, 2]]
+_RANK_ONE = [[1, 2, 3, 4, 5, 6], [2, 4, 6, 8, 10, 12]]
+_OTHER = [[7, 0, 0, 1, 1, 0], [3, 5, 0, 0, 0, 9]]
+
+
+@pytest.mark.parametrize("batch, ranks", [
+    ([_GOOD, _ZERO_FIRST_PIVOT, _RANK_ONE, _OTHER], [2, 2, 1, 2]),   # zero pivots: those joints alone
+    ([_RANK_ONE, _GOOD, _ZERO_FIRST_PIVOT], [1, 2, 2]),              # the first joint has no second pivot: all alone
+    ([_GOOD, _OTHER], [2, 2])])                                      # no zero pivot: the batch
+def test_annihilators_of_a_batch_with_zero_pivots_span_each_null_space(batch, ranks):
+    S = np.array(batch, np.int64)
+    before = S.copy()
+    Ws, got = G._annihilators(S)
+    assert got.tolist() == ranks and len(Ws) == len(batch)
+    assert np.array_equal(S, before)                                 # the batch is not changed
+    for Sk, W, rank in zip(S, Ws, ranks):
+        _check_annihilator(Sk, W, rank)
+
+
+_KINDS = [("spatial", k, f) for k, f in (("R", 1), ("H", 1), ("C", 2), ("P", 1), ("U", 2), ("S", 3), ("E", 3),
+                                         ("twists", 4))]
+_KINDS += [("planar", k, f) for k, f in (("R", 1), ("slot", 2), ("P", 1), ("twists", 2))]
+_KINDS += [("spherical", k, f) for k, f in (("R", 1), ("twists", 2))]
+
+
+def _dot(a, b) -> int:
+    return sum(int(x) * int(y) for x, y in zip(a, b)) % P
+
+
+@pytest.mark.parametrize("motion, kind, f", _KINDS)
+def test_random_twist_bases_have_their_type_s_shape_and_structure(motion, kind, f):
+    D = {"spatial": 6, "planar": 3, "spherical": 3}[motion]
+    S = G._random_twists(motion, kind, f, 3, np.random.default_rng(3))
+    assert S.dtype == np.int64 and S.shape == (3, f, D)              # exact integers mod p, f twists each
+    assert 0 <= S.min() and S.max() < P
+    recip = lambda s, t: (_dot(s[:3], t[3:]) + _dot(s[3:], t[:3])) % P  # noqa: E731 (twice u.m for s = t)
+    for T in S:
+        assert _rank_mod_p(T) == f
+        if motion == "spatial" and kind in ("R", "C", "U", "S"):     # lines (u, p x u): u . m = 0
+            assert all(recip(t, t) == 0 for t in T[:1 if kind == "C" else f])
+        if kind == "H":
+            assert recip(T[0], T[0]) != 0                            # (u, p x u + h u): a pitch
+        if kind == "C":
+            assert T[1, :3].tolist() == [0, 0, 0] and T[1, 3:].tolist() == T[0, :3].tolist()
+        if kind in ("U", "S"):                                       # axes through one point meet
+            assert all(recip(T[i], T[j]) == 0 for i in range(f) for j in range(i))
+        if kind == "S":
+            assert T[:, :3].tolist() == np.eye(3, dtype=int).tolist()
+        if kind == "E":                                             # (n, 0), (0, n x a), (0, n x b)
+            assert T[0, 3:].tolist() == [0, 0, 0] and not T[1:, :3].any()
+            assert _dot(T[0, :3], T[1, 3:]) == _dot(T[0, :3], T[2, 3:]) == 0
+        if motion == "spatial" and kind == "P":
+            assert T[0, :3].tolist() == [0, 0, 0]
+        if motion == "planar" and kind in ("R", "slot", "P"):        # R: (1, y, -x); slot adds (0, a); P: (0, a)
+            assert [int(t[0]) for t in T] == ([0] if kind == "P" else [1, 0][:f])
+    Ws, ranks = G._annihilators(S)
+    assert ranks.tolist() == [f] * 3
+    for T, W in zip(S, Ws):
+        _check_annihilator(T, W, f)
+        alone, rank = G._annihilator(T)                             # the zero-pivot path on the same draw
+        assert rank == f and _rank_mod_p(np.vstack([W, alone])) == D - f   # one null space
+
+
+# --------------------------------------------------------------------------- modular_generic's bookkeeping
+WEDGE = Mechanism([Joint("P", ("g", "w1")), Joint("P", ("w1", "w2")), Joint("P", ("w2", "g"))], motion="planar")
+
+
+def test_a_draw_that_loses_a_joint_freedom_counts_the_lost_rate(monkeypatch):
+    # a U joint drawn with its two axes equal (rank 1, one rate lost): the body's constraint rows are then 5,
+    # and the full system (body twist 6 + rates 2) has rank 5 + 2 - 1 = 6, so F = 6 + 2 - 6 = 2 (a spin and an
+    # idle pair of rates): the generic answer of a U joint, F = 2, rank 4
+    real = G._random_twists
+
+    def equal_axes(motion, kind, f, count, rng):
+        S = real(motion, kind, f, count, rng)
+        if kind == "U":
+            S[:, 1] = S[:, 0]
+        return S
+
+    monkeypatch.setattr(G, "_random_twists", equal_axes)
+    g = G.modular_generic(Mechanism([Joint("U", ("g", "b"))]))
+    assert (g.mobility, g.rank, g.constraints, g.redundant) == (2, 4, 4, 0)
+
+
+def test_one_draw_has_its_own_error_bound_by_hand():
+    # one lines joint of two lines between two bodies, one draw: R = 2 rows, n = 2, D = 6:
+    # 2R/p + n^2/2 (2(R + D)/p + 1/p^2) = 4/p + 2 (16/p + 1/p^2) = 36/p + 2/p^2
+    m = Mechanism([Joint("lines", ("a", "b"), lines=[[[0, 0, 0], [1, 0, 0]], [[0, 1, 0], [0, 0, 1]]])])
+    g = G.modular_generic(m, draws=1)
+    assert g.mobility == 4 and g.rank == 2
+    assert g.error_bound == pytest.approx(36 / P + 2 / P ** 2, rel=1e-12)
+
+
+def test_a_free_joint_adds_no_constraint_to_the_exact_rank():
+    # planar loop P, P and a free joint (three twists, 3 - 3 = 0 constraints): Grübler 3 (3 - 1 - 3) + 5 = 2,
+    # no redundancy, 2 + 2 + 0 = 4 constraints
+    m = Mechanism([Joint("P", ("g", "a")), Joint("P", ("a", "b")),
+                   Joint("twists", ("b", "g"), twists=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])], motion="planar")
+    g = G.modular_generic(m)
+    assert (g.mobility, g.rank, g.constraints, g.redundant) == (2, 4, 4, 0)
+
+
+@pytest.mark.parametrize("motion, f, mobility", [("spherical", 2, 1), ("spatial", 5, 1), ("spatial", 4, 0)])
+def test_twists_joints_in_the_exact_rank(motion, f, mobility):
+    # a loop of a twists joint (f twists) and two revolutes: D (3 - 1 - 3) + f + 2, no redundancy
+    D = 6 if motion == "spatial" else 3
+    twists = np.eye(D)[:f].tolist()
+    m = Mechanism([Joint("twists", ("g", "a"), twists=twists), Joint("R", ("a", "b")), Joint("R", ("b", "g"))],
+                  motion=motion)
+    g = G.modular_generic(m)
+    assert g.mobility == mobility == -D + f + 2
+    assert g.redundant == 0 and g.rank == 2 * D - mobility
+
+
+def test_front_work_of_one_body_and_of_a_band_that_must_not_shrink():
+    # one body (D = 3): one front of 3 columns and 3 rows: 3 * 9 multiply-adds, 9 numbers
+    assert G._front_work(Mechanism([Joint("P", ("g", "b"))], motion="planar"), ["b"]) == (27.0, 9)
+    # x0 reaches x2, x1 only itself: the fronts span 3, 2 (x2 still reached), 1 bodies:
+    # 3 (9^2 + 6^2 + 3^2) = 378 multiply-adds, largest 81 numbers
+    m = Mechanism([Joint("P", ("g", "x1")), Joint("P", ("x0", "x1")), Joint("P", ("x0", "x2")),
+                   Joint("P", ("x2", "g"))], motion="planar")
+    assert G._front_work(m, ["x0", "x1", "x2"]) == (378.0, 81)
+
+
+def test_largest_front_at_and_just_above_its_limit(monkeypatch):
+    assert G._front_work(WEDGE, G._elimination_order(WEDGE))[1] == 36
+    monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 36)                 # at the limit: the exact rank
+    assert G.modular_generic(WEDGE).mobility == 1
+    monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 35)
+    with pytest.raises(G.MechanismError, match=r"largest front 3\.6e\+01 numbers \(limit 4e\+01\)"):
+        G.modular_generic(WEDGE)
+
+
+def test_a_front_larger_than_estimated_is_refused_with_its_width(monkeypatch):
+    monkeypatch.setattr(G, "_front_work", lambda m, order: (0.0, 0))   # the estimate lets it through
+    monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 10)
+    msg = ("the exact generic rank is too large to compute here (the elimination front reaches 2 bodies; "
+           "limit 10 numbers)")
+    with pytest.raises(G.MechanismError) as err:
+        G.modular_generic(WEDGE)
+    assert str(err.value) == msg
+
+
+def test_the_seed_names_the_realisation(monkeypatch):
+    drawn = []
+    real = G._constraint_rows
+
+    def spy(m, rng):
+        out = real(m, rng)
+        drawn.append(out[0])
+        return out
+
+    monkeypatch.setattr(G, "_constraint_rows", spy)
+
+    def rows(call):
+        drawn.clear()
+        call()
+        assert len(drawn) == G.DRAWS
+        return [W.tolist() for Ws in drawn for W in Ws]
+
+    seed0 = rows(lambda: G.modular_generic(WEDGE, seed=0))
+    seed3 = rows(lambda: G.modular_generic(WEDGE, seed=3))
+    assert seed0 != seed3                                            # another seed, another realisation
+    assert rows(lambda: G.modular_generic(WEDGE)) == seed0           # the default is seed 0, run after run
+    assert rows(lambda: G.modular_generic(WEDGE, seed=3)) == seed3
+    assert rows(lambda: G.generic_mobility(WEDGE)) == seed0          # generic_mobility passes its seed on
+    assert rows(lambda: G.generic_mobility(WEDGE, seed=3)) == seed3
