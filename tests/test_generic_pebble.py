@@ -88,6 +88,29 @@ def test_laman_game_keeps_its_vertex_count():
     assert LamanGame(7).n == 7 and PebbleGame(5, 3).n == 5
 
 
+def test_laman_pebble_search_fails_past_its_locked_vertex_and_succeeds_around_it():
+    # one bar 0 -> 1 (covered by a pebble of 0): the only pebbles 0 can reach are 1's
+    game = LamanGame(3)
+    assert game.add_edge(0, 1)
+    assert game.pebbles == [1, 2, 2] and game.out == [[1], [], []]
+    assert game._find_pebble(0, 1) is False and game.pebbles == [1, 2, 2]      # 1 locked: nothing to take
+    assert game._find_pebble(0, 2) is True                                     # 1 free: its pebble moves
+    assert game.pebbles == [2, 1, 2] and game.out == [[], [0], []]
+
+
+def test_laman_game_with_its_components_wiped_reports_the_dependent_bar():
+    # the guard of add_edge: a triangle is rigid; with its component forgotten, a second bar 0-1 reaches the
+    # pebble search, which cannot gather four pebbles, and the game says so instead of accepting it
+    game = LamanGame(3)
+    assert [game.add_edge(*e) for e in ((0, 1), (1, 2), (0, 2))] == [True, True, True]
+    assert game.components() == [[0, 1, 2]]
+    game.comps.clear()
+    for c in game.comp_of:
+        c.clear()
+    with pytest.raises(AssertionError, match=r"^bar 0-1 outside every component is dependent$"):
+        game.add_edge(0, 1)
+
+
 # --------------------------------------------------------------------------- generic_mobility's own checks
 def wedge() -> Mechanism:
     """Three planar sliders in a loop (no counting theorem: the exact rank mod p decides)."""
