@@ -164,6 +164,7 @@ def test_matmul_mod_of_stacks_and_of_long_sums():
     A = rng.integers(0, P, size=(2, 3, 5000), dtype=np.int64)   # more than one 4096-term partial sum
     B = rng.integers(0, P, size=(2, 5000, 2), dtype=np.int64)
     out = G._matmul_mod(A, B)
+    assert out.dtype == np.int64 and out.shape == (2, 3, 2)      # exact integers mod p
     for k in range(2):
         want = [[sum(int(a) * int(b) for a, b in zip(A[k, i], B[k, :, j])) % P for j in range(2)]
                 for i in range(3)]
