@@ -84,6 +84,18 @@ def test_merging_keeps_the_representative_of_the_larger_group():
     assert list(game.members) == [r] and sorted(game.members[r]) == [0, 1, 2]
 
 
+def test_parallel_copies_take_one_more_pebble_each_and_are_covered_from_v():
+    # add_edges' documented procedure (k = 3): after 1-2 twice, 2 holds one pebble. 0-2 twice: 0 holds its 3;
+    # the first copy takes 2's last pebble, the second needs one more on the ends: it is fetched from 1 (the
+    # edge 2 -> 1 turns to 1 -> 2), exactly one, and covers the copy from 2 again; 0 keeps all its pebbles
+    game = PebbleGame(3, k=3)
+    assert game.add_edges(1, 2, 2) == 2 and game.pebbles == [3, 3, 1]
+    assert game.add_edges(0, 2, 2) == 2
+    assert game.pebbles == [3, 2, 0]
+    assert [sorted(o) for o in game.out] == [[], [2], [0, 0, 1]]
+    assert game.components() == []
+
+
 def test_laman_game_keeps_its_vertex_count():
     assert LamanGame(7).n == 7 and PebbleGame(5, 3).n == 5
 
