@@ -182,6 +182,7 @@ def restore_verdicts(stage: Path, module: str) -> tuple[dict[str, int | None], d
 
 
 SURVIVED = (0, 35)  # mutmut's exit codes of a survivor: tests passed, or "suspicious" (slower than expected)
+NO_TESTS = (5, 33)  # no test reached the mutated function (run again by --survivors: new tests may reach it)
 
 
 def run_module(module: str, work: Path, max_children: int, show: int = 40,
@@ -192,7 +193,7 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
     The verdicts kept in ``verdicts/`` are restored first (unless ``fresh``), so a plain
     run runs only the mutants without a verdict: those never run, and those of
     functions changed since.  ``mutants`` (names or globs) and ``survivors_only`` (the
-    survivors in ``verdicts/``) run those mutants again, whatever their verdict.
+    survivors in ``verdicts/``, and the mutants no test reached) run those mutants again, whatever their verdict.
     ``minutes`` stops the run after that long (SIGINT to mutmut); what was judged is kept.
     """
     stage = _stage(module, work, timeout_multiplier)
@@ -201,7 +202,7 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
     if survivors_only:
         if not saved:
             raise SystemExit(f"--survivors: no verdicts of {module} in {_verdicts_file(module)} (run it first)")
-        survivors_before = sorted(k for k, c in saved.items() if c in SURVIVED)
+        survivors_before = sorted(k for k, c in saved.items() if c in SURVIVED + NO_TESTS)
         if not survivors_before:
             raise SystemExit(f"--survivors: {module} has no survivors")
         patterns += survivors_before
@@ -278,7 +279,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mutants", nargs="+", metavar="NAME",
                     help="run only these mutant names or globs (one module), merged into the earlier verdicts")
     ap.add_argument("--survivors", action="store_true",
-                    help="run only the survivors of the earlier runs (one module), merged into their verdicts")
+                    help="run only the survivors of the earlier runs, and the mutants no test reached (one "
+                         "module), merged into their verdicts")
     ap.add_argument("--timeout-multiplier", type=float, default=5.0,
                     help="a mutant is stopped (and counted killed, as a timeout) after 2 x this x (1 s + the "
                          "CPU time its tests took unmutated); mutmut's default is 15, which lets a mutant that "
