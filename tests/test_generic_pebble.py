@@ -96,6 +96,31 @@ def test_parallel_copies_take_one_more_pebble_each_and_are_covered_from_v():
     assert game.components() == []
 
 
+@pytest.mark.parametrize("n, calls, pebbles, out", [
+    # 2-0 once more: 2 cannot fill up past the locked 0 (its only edge points there), so 0's own pebble
+    # covers the copy, and 2 keeps its edge to 0
+    (3, [(0, 1, 2), (0, 2, 1), (2, 0, 1)], [2, 1, 2], [[2], [0, 0], [0]]),
+    # 2-0: 2 finds nothing past the locked 0; then 0 fetches a pebble from 1 (0 -> 1 turns to 1 -> 0), not 2's
+    (4, [(0, 2, 1), (1, 0, 2), (2, 0, 1)], [1, 2, 2, 3], [[1, 2], [0], [0], []]),
+    # 1-0 once more: 0 must fetch a pebble; it passes the locked 1 (first head) and takes one of 2's
+    (3, [(1, 0, 1), (2, 0, 2), (1, 0, 1)], [0, 3, 2], [[1, 1, 2], [], [0]]),
+])
+def test_pebble_moves_by_hand_never_take_the_other_ends_pebbles(n, calls, pebbles, out):
+    # k = 3; each search for the edge u v locks the other end (traced by hand through add_edges)
+    game = PebbleGame(n, 3)
+    assert [game.add_edges(u, v, c) for u, v, c in calls] == [c for _, _, c in calls]
+    assert game.pebbles == pebbles
+    assert [sorted(o) for o in game.out] == out
+
+
+def test_laman_bar_at_a_vertex_of_degree_one_is_oriented_away_from_it():
+    # the class docstring's shortcut: 0-1 then 0-2 are both covered by 0's pebbles (0 had degree 0, then 1)
+    game = LamanGame(3)
+    assert game.add_edge(0, 1) and game.add_edge(0, 2)
+    assert game.pebbles == [0, 2, 2] and game.out == [[1, 2], [], []]
+    assert game.components() == [[0, 1], [0, 2]]
+
+
 def test_laman_game_keeps_its_vertex_count():
     assert LamanGame(7).n == 7 and PebbleGame(5, 3).n == 5
 
