@@ -121,6 +121,19 @@ def test_laman_bar_at_a_vertex_of_degree_one_is_oriented_away_from_it():
     assert game.components() == [[0, 1], [0, 2]]
 
 
+def test_component_completion_runs_once_until_a_new_contraction():
+    # _expand is done once when components() is asked for: after 2-0 twice (no new component; 0's
+    # representative lends two pebbles), asking again moves no pebble back
+    game = PebbleGame(3, 3)
+    assert game.add_edges(0, 1, 3) == 3
+    assert game.components() == [[0, 1]]
+    r = game.find(0)
+    assert game.add_edges(2, 0, 2) == 2
+    assert game.pebbles[r] == 1 and sorted(game.out[r]) == [2, 2]
+    assert game.components() == [[0, 1]]
+    assert game.pebbles[r] == 1 and sorted(game.out[r]) == [2, 2] and game.pebbles[2] == 3 and game.out[2] == []
+
+
 def test_laman_game_keeps_its_vertex_count():
     assert LamanGame(7).n == 7 and PebbleGame(5, 3).n == 5
 
