@@ -23,7 +23,7 @@ def body_bar_rank(n: int, edges: list[tuple[int, int]], k: int, rng: np.random.G
     return int(np.linalg.matrix_rank(rows))
 
 
-def body_bar_components(n: int, edges: list[tuple[int, int]], k: int, seed: int) -> tuple[int, list[list[int]]]:
+def body_bar_components(n: int, edges: list[tuple[int, int]], k: int, seed: int) -> tuple[int, list[tuple[int, ...]]]:
     """Rank and rigid components (two vertices or more) at one random realisation: ``a`` and ``b`` are in one
     component when one more bar ``a b`` leaves the rank unchanged."""
     rank = body_bar_rank(n, edges, k, np.random.default_rng(seed))
