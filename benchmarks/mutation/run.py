@@ -42,7 +42,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 
-FINITE_TESTS = ["tests/test_finite.py", "tests/test_finite_verdicts.py", "tests/test_finite_sparse.py"]
+FINITE_TESTS = ["tests/test_finite.py", "tests/test_finite_verdicts.py", "tests/test_finite_sparse.py",
+                *(t for t in ["tests/test_finite_numerics.py"] if (ROOT / t).exists())]
 
 #: module (under mobilitylab/) -> its own unit tests
 MODULES: dict[str, list[str]] = {
