@@ -221,3 +221,53 @@ def test_continue_hints_the_stored_flexes_first():
     sm = _Spy(F)
     _continue(sm, np.array([1.0, 0.0]), np.array([0.0, 1.0]), 0, 0.1, 1e-10, 1e-13)
     np.testing.assert_array_equal(sm.hints[-1][1], F)
+
+
+def test_correct_counts_linear_convergence_slower_than_halving_in_three_steps_as_stagnation():
+    # scripted: r = x and each step only shrinks x by 0.82; 0.82^3 = 0.551 > 0.5, so the verdict comes at
+    # step 6 (0.82^4 = 0.452 would pass a four-step rule)
+    class SM:
+        def eval(self, x):
+            return x.copy(), np.eye(1)
+
+        def step(self, J, M, rhs):
+            return 0.18 * rhs  # rhs = -r = -x
+
+    ok, x, nr, it = _correct(SM(), np.array([1.0]), np.zeros((1, 0)), NO_B, 1e-3, radius=np.inf)
+    assert not ok and it == 6
+    np.testing.assert_allclose(x, [0.82 ** 6], rtol=1e-12)
+
+
+def test_continue_keeps_a_direction_whose_projection_is_exactly_the_threshold():
+    # a projection of norm exactly 1e-6 is still a motion (the cut is strict): t0 = (a, 1) normalised has
+    # first component 1e-6 to the last bit, and the spy's null space is e1 (the tangent at (0, 1))
+    class E1(_Scaled):
+        def rank_null(self, J, rtol, hint=None):
+            return 1, np.array([[1.0], [0.0]])
+
+    t0 = np.array([1.0000000000005e-06, 1.0])
+    assert np.linalg.norm((t0 / np.linalg.norm(t0))[:1]) == 1e-6
+    xs, ranks, _, stopped = _continue(E1(_circle().model), np.array([0.0, 1.0]), t0, 1, 0.1, 1e-10, 1e-13)
+    assert stopped is None and len(xs) == 2
+    np.testing.assert_allclose(xs[1], [0.1, np.sqrt(0.99)], atol=1e-14)
+
+
+def test_continue_rejects_a_correction_of_exactly_half_the_step():
+    # the line y = 0, with a spy null space tilted by atan(1/2): the corrector moves the predictor
+    # hh * tan(a) = hh / 2 (exactly, for every halving, as powers of two scale exactly), which is not
+    # accepted (the cut is strict); a tilt of atan(1/3) gives hh / 3 and is accepted
+    line = _Model(lambda q: q[1], lambda q: np.array([0.0, 1.0]))
+
+    def tilted(d):
+        class Tilted(_Scaled):
+            def rank_null(self, J, rtol, hint=None):
+                return 1, (d / np.linalg.norm(d))[:, None]
+        return Tilted(line)
+
+    xs, _, _, stopped = _continue(tilted(np.array([2.0, 1.0])), np.zeros(2), np.array([2.0, 1.0]), 1, 0.5,
+                                  1e-10, 1e-13)
+    assert stopped == "the corrector found no assembled configuration ahead" and len(xs) == 1
+    xs, _, _, stopped = _continue(tilted(np.array([3.0, 1.0])), np.zeros(2), np.array([3.0, 1.0]), 1, 0.5,
+                                  1e-10, 1e-13)
+    assert stopped is None
+    np.testing.assert_allclose(xs[1], [0.5 * np.sqrt(10) / 3, 0.0], atol=1e-14)
