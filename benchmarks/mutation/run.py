@@ -43,7 +43,8 @@ ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 
 FINITE_TESTS = ["tests/test_finite.py", "tests/test_finite_verdicts.py", "tests/test_finite_sparse.py",
-                *(t for t in ["tests/test_finite_numerics.py", "tests/test_finite_motion.py"] if (ROOT / t).exists())]
+                *(t for t in ["tests/test_finite_numerics.py", "tests/test_finite_motion.py",
+                              "tests/test_finite_batch.py"] if (ROOT / t).exists())]
 
 #: module (under mobilitylab/) -> its own unit tests
 MODULES: dict[str, list[str]] = {
