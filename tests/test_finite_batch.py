@@ -1,0 +1,140 @@
+"""The batched group operations of ``mobilitylab.analysis.finite._batch``, against hand-computed literals and the
+scalar functions of ``mobilitylab.core.kinematics`` (the series branches, the half turn, the input conversion and
+the scalar cross-check used by ``tests/test_finite_sparse.py``)."""
+
+import numpy as np
+import pytest
+
+from mobilitylab.analysis.finite import _batch
+from mobilitylab.analysis.finite._batch import (
+    _rodrigues,
+    _rotation_vectors,
+    check_against_scalar,
+    exp_batch,
+    log_batch,
+    skew_batch,
+)
+from mobilitylab.core.kinematics import exp_twist, rotation
+
+
+# --------------------------------------------------------------------------- skew_batch
+def test_skew_batch_of_a_two_dimensional_stack_keeps_both_leading_axes():
+    w = np.arange(24.0).reshape(2, 4, 3)
+    K = skew_batch(w)
+    assert K.shape == (2, 4, 3, 3)
+    # [w] x = w x x, with w = (21, 22, 23) and x = (1, 0, 0): (0, 23, -22)
+    assert np.array_equal(K[1, 3] @ [1.0, 0.0, 0.0], [0.0, 23.0, -22.0])
+
+
+def test_skew_batch_of_one_vector_is_one_matrix():
+    K = skew_batch(np.array([1.0, 2.0, 3.0]))
+    assert np.array_equal(K, [[0.0, -3.0, 2.0], [3.0, 0.0, -1.0], [-2.0, 1.0, 0.0]])
+
+
+# --------------------------------------------------------------------------- _rodrigues: the series below _SMALL
+def test_rodrigues_below_the_cutoff_uses_the_series_coefficients():
+    w = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 5e-9], [3e-9, 4e-9, 0.0]])
+    R, W, W2, cf = _rodrigues(w)
+    assert cf.shape == (3, 2)
+    assert np.array_equal(cf, [[0.5, 1.0 / 6.0]] * 3)
+    assert np.array_equal(R[0], np.eye(3))
+    # R = I + W + W^2 / 2: R[1, 0] = w_z, R[0, 1] = -w_z, and R[0, 1] = w_x w_y / 2 for w = (3, 4, 0) 1e-9
+    assert R[1, 1, 0] == 5e-9 and R[1, 0, 1] == -5e-9
+    assert R[2, 0, 1] == pytest.approx(6e-18, rel=1e-12, abs=0.0)
+    assert R[2, 2, 0] == pytest.approx(-4e-9, rel=1e-12, abs=0.0)       # -w_y
+
+
+def test_rodrigues_of_a_zero_rotation_raises_no_floating_point_warning():
+    with np.errstate(divide="raise", invalid="raise"):
+        R, _, _, cf = _rodrigues(np.zeros((2, 3)))
+    assert np.array_equal(R, np.stack([np.eye(3)] * 2)) and np.array_equal(cf, [[0.5, 1.0 / 6.0]] * 2)
+
+
+def test_rodrigues_quarter_turn_about_z():
+    R, _, _, cf = _rodrigues(np.array([[0.0, 0.0, np.pi / 2]]))
+    assert np.allclose(R[0], [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], atol=1e-15)
+    # (1 - cos a) / a^2 = 4 / pi^2, (a - sin a) / a^3 = (pi/2 - 1) 8 / pi^3
+    assert cf[0] == pytest.approx([4.0 / np.pi ** 2, (np.pi / 2 - 1.0) * 8.0 / np.pi ** 3], rel=1e-14)
+
+
+# --------------------------------------------------------------------------- exp_batch: input conversion
+@pytest.mark.parametrize("motion, D", [("spatial", 6), ("planar", 3), ("spherical", 3)])
+def test_exp_batch_converts_long_double_input_to_float64_first(motion, D):
+    rng = np.random.default_rng(7)
+    S = rng.normal(size=(6, D))
+    theta = rng.normal(size=6)
+    ref = exp_batch(motion, S, theta)
+    assert np.array_equal(exp_batch(motion, S.astype(np.longdouble), theta), ref)
+    assert np.array_equal(exp_batch(motion, S, theta.astype(np.longdouble)), ref)
+    assert ref.dtype == np.float64
+
+
+# --------------------------------------------------------------------------- _rotation_vectors and log_batch
+def test_rotation_vectors_just_below_the_series_cutoff_are_exact_to_round_off():
+    angles = np.array([9e-5, 5e-5, 2e-4])           # the first two by the series, the last by angle / sin(angle)
+    R = np.stack([rotation([0.0, 0.0, 1.0], t) for t in angles])
+    r = _rotation_vectors(R)
+    assert r[:, 2] == pytest.approx(angles, rel=1e-12, abs=0.0)
+    assert np.abs(r[:, :2]).max() < 1e-20
+
+
+def test_rotation_vectors_of_the_identity_raise_no_floating_point_warning():
+    with np.errstate(divide="raise", invalid="raise"):
+        r = _rotation_vectors(np.stack([np.eye(3), rotation([1.0, 0.0, 0.0], 0.5)]))
+    assert np.array_equal(r[0], [0.0, 0.0, 0.0]) and r[1] == pytest.approx([0.5, 0.0, 0.0], rel=1e-14)
+
+
+def test_log_batch_spherical_half_turns():
+    # a half turn about x (trace exactly -1) and about (1, 1, 1) (trace - 1 is below -2 by round-off), between
+    # two ordinary rotations
+    R = np.stack([rotation([0.0, 1.0, 0.0], 0.3), np.diag([1.0, -1.0, -1.0]), rotation([1.0, 1.0, 1.0], np.pi),
+                  rotation([0.0, 0.0, 1.0], np.pi / 2)])
+    assert (np.trace(R[2]) - 1.0) / 2.0 < -1.0
+    r = log_batch("spherical", R)
+    assert np.all(np.isfinite(r))
+    assert r[0] == pytest.approx([0.0, 0.3, 0.0], abs=1e-15)
+    assert r[1] == pytest.approx([np.pi, 0.0, 0.0], abs=1e-15)
+    u = np.ones(3) / np.sqrt(3.0)
+    assert abs(r[2] @ u) == pytest.approx(np.pi, rel=1e-12)
+    assert np.linalg.norm(np.cross(r[2], u)) < 1e-7
+    assert r[3] == pytest.approx([0.0, 0.0, np.pi / 2], abs=1e-15)
+
+
+def test_log_batch_spatial_half_turn_about_a_shifted_axis():
+    # a half turn about the z axis through (0.5, 0, 0) takes the origin to (1, 0, 0); its twist is
+    # w = (0, 0, pi), v = -w x (0.5, 0, 0) = (0, -pi/2, 0)
+    T = np.eye(4)
+    T[:3, :3] = np.diag([-1.0, -1.0, 1.0])
+    T[0, 3] = 1.0
+    S = log_batch("spatial", T[None])
+    assert S[0] == pytest.approx([0.0, 0.0, np.pi, 0.0, -np.pi / 2, 0.0], abs=1e-14)
+    assert np.allclose(exp_twist(S[0]), T, atol=1e-14)
+
+
+# --------------------------------------------------------------------------- check_against_scalar
+def test_check_against_scalar_with_fewer_twists_than_coordinates():
+    S = np.array([[0.0, 0.0, 1.0, 0.5, 0.0, 0.0], [0.3, 0.1, -0.2, 1.0, 0.0, 0.5]])
+    assert 0.0 <= check_against_scalar("spatial", S, np.array([np.pi / 2, 0.7])) < 1e-12
+    assert 0.0 <= check_against_scalar("planar", S[:1, 2:5], np.array([0.4])) < 1e-12
+
+
+@pytest.mark.parametrize("name, index", [("exp_batch", (3, 0)),        # a bottom-row entry, read by nothing else
+                                         ("adjoint_batch", (4, 1)),
+                                         ("log_batch", (5,))])
+def test_check_against_scalar_reports_a_disagreement_in_the_first_of_three_rows(monkeypatch, name, index):
+    S = np.array([[0.0, 0.0, 1.0, 0.5, 0.0, 0.0], [0.3, 0.1, -0.2, 1.0, 0.0, 0.5], [0.0, 0.0, 0.0, 1.0, 2.0, 0.0]])
+    theta = np.array([np.pi / 2, 0.7, 0.0])
+    fn = getattr(_batch, name)
+    calls = []
+
+    def first_call_perturbed(*args):
+        out = fn(*args).copy()
+        if not calls:
+            out[(0,) + index] += 1e-3
+        calls.append(args[1].shape[0])
+        return out
+
+    monkeypatch.setattr(_batch, name, first_call_perturbed)
+    err = check_against_scalar("spatial", S, theta)
+    assert len(calls) == (1 if name == "exp_batch" else 3)
+    assert 1e-3 - 1e-12 < err < 1e-3 + 1e-12
