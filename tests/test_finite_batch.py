@@ -138,3 +138,28 @@ def test_check_against_scalar_reports_a_disagreement_in_the_first_of_three_rows(
     err = check_against_scalar("spatial", S, theta)
     assert len(calls) == (1 if name == "exp_batch" else 3)
     assert 1e-3 - 1e-12 < err < 1e-3 + 1e-12
+
+
+# --------------------------------------------------------------------------- the cancellation of 1 - cos(a)
+@pytest.mark.parametrize("a", [1e-8, 2e-8, 1e-7, 1e-6])
+def test_rodrigues_just_above_the_cutoff_has_the_limit_of_one_minus_cos_over_a_squared(a):
+    # (1 - cos a) / a^2 = 1/2 - a^2/24 + ...: computed as 1 - cos(a) it would be 0 at a = 1e-8 and 0.555 at 2e-8
+    cf = _rodrigues(np.array([[0.0, 0.0, a]]))[3]
+    assert cf[0, 0] == pytest.approx(0.5, rel=1e-13, abs=0.0)
+
+
+@pytest.mark.parametrize("a", [2e-8, 1e-7, 1e-5])
+def test_exp_batch_of_a_nearly_pure_translation_agrees_with_exp_twist(a):
+    # w = (0, 0, a), v = (1, 0, 0): the translation's y is (1 - cos a) / a = a/2 - a^3/24 + a^5/720 - ...
+    S = np.array([[0.0, 0.0, a, 1.0, 0.0, 0.0]])
+    T = exp_batch("spatial", S, np.array([1.0]))[0]
+    assert np.abs(T - exp_twist(S[0], 1.0)).max() < 1e-15
+    assert T[1, 3] == pytest.approx(a / 2.0 - a ** 3 / 24.0 + a ** 5 / 720.0, rel=1e-14, abs=0.0)
+
+
+@pytest.mark.parametrize("a", [1.2e-4, 3e-4, 1e-2])
+def test_log_batch_just_above_its_series_cutoff_agrees_with_log_pose(a):
+    # a screw about z with rotation a and translation (1, 0, 0): the log gives back w = (0, 0, a), v = (1, 0, 0)
+    S = np.array([0.0, 0.0, a, 1.0, 0.0, 0.0])
+    T = exp_twist(S, 1.0)
+    assert np.abs(log_batch("spatial", T[None])[0] - S).max() < 1e-14

@@ -32,9 +32,9 @@ def _rodrigues(w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     W2 = W @ W
     small = a < _SMALL
     aa = np.where(small, 1.0, a)
-    s, c = np.sin(aa), np.cos(aa)
+    s, vers = np.sin(aa), 2.0 * np.sin(aa / 2.0) ** 2     # vers = 1 - cos(a), without its cancellation
     c1 = np.where(small, 1.0, s / aa)
-    c2 = np.where(small, 0.5, (1.0 - c) / aa ** 2)
+    c2 = np.where(small, 0.5, vers / aa ** 2)
     c3 = np.where(small, 1.0 / 6.0, (aa - s) / aa ** 3)
     R = np.eye(3) + c1[:, None, None] * W + c2[:, None, None] * W2
     return R, W, W2, np.stack([c2, c3], axis=1)
@@ -160,8 +160,8 @@ def log_batch(motion: str, T: np.ndarray) -> np.ndarray:
         W = skew_batch(w)
         small = a < 1e-4
         aa = np.where(small, 1.0, a)
-        cm = np.where(small, 1.0, 1.0 - np.cos(aa))
-        coef = np.where(small, 1.0 / 12.0 + a * a / 720.0, (1.0 - aa * np.sin(aa) / (2.0 * cm)) / aa ** 2)
+        # a sin(a) / (2 (1 - cos a)) = (a/2) / tan(a/2), without the cancellation of 1 - cos(a)
+        coef = np.where(small, 1.0 / 12.0 + a * a / 720.0, (1.0 - (aa / 2.0) / np.tan(aa / 2.0)) / aa ** 2)
         Vinv = np.eye(3) - 0.5 * W + coef[:, None, None] * (W @ W)
         return np.concatenate([w, np.einsum("nij,nj->ni", Vinv, T[:, :3, 3])], axis=1)
     if motion == "planar":
