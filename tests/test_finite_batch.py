@@ -163,3 +163,12 @@ def test_log_batch_just_above_its_series_cutoff_agrees_with_log_pose(a):
     S = np.array([0.0, 0.0, a, 1.0, 0.0, 0.0])
     T = exp_twist(S, 1.0)
     assert np.abs(log_batch("spatial", T[None])[0] - S).max() < 1e-14
+
+
+def test_exp_batch_at_exactly_the_series_cutoff_takes_the_scalar_branch():
+    # |w| = |(6, 8, 0)| 1e-9 = 1e-8 = _SMALL exactly: both functions take the closed form (a < _SMALL is false)
+    S = np.array([[6e-9, 8e-9, 0.0, 0.0, 1.0, 0.0], [6e-9, 0.0, 8e-9, 1.0, 0.0, 0.0]])
+    assert np.linalg.norm(S[0, :3]) == 1e-8 == np.linalg.norm(S[1, :3])
+    T = exp_batch("spatial", S, np.ones(2))
+    for i in range(2):
+        assert np.array_equal(T[i], exp_twist(S[i], 1.0))
