@@ -14,7 +14,7 @@ from mobilitylab.analysis.finite._batch import (
     log_batch,
     skew_batch,
 )
-from mobilitylab.core.kinematics import exp_twist, rotation
+from mobilitylab.core.kinematics import exp_twist, exp_twist_planar, exp_twist_spherical, log_pose, rotation
 
 
 # --------------------------------------------------------------------------- skew_batch
@@ -172,3 +172,67 @@ def test_exp_batch_at_exactly_the_series_cutoff_takes_the_scalar_branch():
     T = exp_batch("spatial", S, np.ones(2))
     for i in range(2):
         assert np.array_equal(T[i], exp_twist(S[i], 1.0))
+    assert np.array_equal(exp_batch("spherical", S[:, :3], np.ones(2))[0], exp_twist_spherical(S[0, :3], 1.0))
+    P = np.array([[1e-8, 0.0, 1.0], [-1e-8, 1.0, 0.0]])
+    Tp = exp_batch("planar", P, np.ones(2))
+    for i in range(2):
+        assert np.array_equal(Tp[i], exp_twist_planar(P[i], 1.0))
+
+
+# --------------------------------------------------------------------------- the series branches, entry by entry
+def test_exp_batch_spatial_series_below_the_cutoff():
+    # w = (3, 4, 0) 1e-9, v = (0, 1, 0): R = I + W + W^2/2, t = v + (w x v)/2 + w x (w x v)/6, so
+    # R[0, 1] = w_x w_y / 2, t_x = w_x w_y / 6, t_z = w_x / 2
+    T = exp_batch("spatial", np.array([[3e-9, 4e-9, 0.0, 0.0, 1.0, 0.0]]), np.ones(1))[0]
+    assert T[0, 1] == pytest.approx(6e-18, rel=1e-12, abs=0.0)
+    assert T[0, 3] == pytest.approx(2e-18, rel=1e-12, abs=0.0)
+    assert T[2, 3] == pytest.approx(1.5e-9, rel=1e-12, abs=0.0)
+    assert T[1, 3] == 1.0
+
+
+def test_exp_batch_spherical_series_below_the_cutoff():
+    R = exp_batch("spherical", np.array([[3e-9, 4e-9, 0.0], [0.0, 0.0, 0.0]]), np.ones(2))
+    assert R[0, 0, 1] == pytest.approx(6e-18, rel=1e-12, abs=0.0)       # w_x w_y / 2
+    assert R[0, 2, 0] == pytest.approx(-4e-9, rel=1e-12, abs=0.0)
+    assert np.array_equal(R[1], np.eye(3))
+
+
+def test_exp_batch_planar_series_below_the_cutoff():
+    # a = 9e-9: sin(a)/a = 1 - a^2/6 rounds to 1; (1 - cos a)/a = a/2
+    T = exp_batch("planar", np.array([[9e-9, 1.0, 0.0], [9e-9, 0.0, 1.0]]), np.ones(2))
+    assert T[0, 0, 2] == 1.0 and T[0, 1, 2] == pytest.approx(4.5e-9, rel=1e-12, abs=0.0)
+    assert T[1, 0, 2] == pytest.approx(-4.5e-9, rel=1e-12, abs=0.0) and T[1, 1, 2] == 1.0
+
+
+@pytest.mark.parametrize("motion, D", [("spatial", 6), ("planar", 3), ("spherical", 3)])
+def test_exp_and_log_batch_of_zero_twists_raise_no_floating_point_warning(motion, D):
+    S = np.zeros((2, D))
+    S[1, -1] = 1.0                                       # a pure translation (spherical: a turn about z)
+    with np.errstate(divide="raise", invalid="raise"):
+        T = exp_batch(motion, S, np.array([1.0, 0.0]))
+        r = log_batch(motion, T)
+    assert np.array_equal(r, np.zeros((2, D)))
+
+
+@pytest.mark.parametrize("a", [0.0, 3e-9, 5e-5, 9e-5])
+def test_log_batch_spatial_below_its_series_cutoff_is_log_pose_bit_for_bit(a):
+    # w = a (0.6, 0.8, 0), t = (0, 1, 0.5): the log's v_x is coef w_x w_y with coef = 1/12 + a^2/720 below 1e-4
+    T = exp_twist([0.6 * a, 0.8 * a, 0.0, 0.3, 1.0, 0.5])
+    r = log_batch("spatial", T[None])[0]
+    assert np.array_equal(r, log_pose(T))
+    w = r[:3]
+    coef = 1.0 / 12.0 + (w @ w) / 720.0
+    assert r[3] == pytest.approx(-0.5 * (w[1] * T[2, 3] - w[2] * T[1, 3]) + coef * w[0] * (w @ T[:3, 3])
+                                 - coef * (w @ w) * T[0, 3] + T[0, 3], rel=1e-13, abs=1e-30)
+
+
+@pytest.mark.parametrize("a", [3e-5, 9e-5])
+def test_log_batch_spatial_series_coefficient_of_w_squared(a):
+    # R the rotation by w = a (0.6, 0.8, 0), t = (0, 1, 0): v = t - w x t / 2 + coef w x (w x t), whose x
+    # component is coef w_x w_y with coef = 1/12 + a^2/720 (the a^2/720 term is 1e-10 of it at a = 9e-5)
+    T = np.eye(4)
+    T[:3, :3] = rotation([0.6, 0.8, 0.0], a)
+    T[1, 3] = 1.0
+    r = log_batch("spatial", T[None])[0]
+    assert r[:3] == pytest.approx([0.6 * a, 0.8 * a, 0.0], rel=1e-12, abs=1e-30)
+    assert r[3] == pytest.approx((1.0 / 12.0 + a * a / 720.0) * r[0] * r[1], rel=2e-14, abs=0.0)

@@ -73,7 +73,7 @@ def exp_batch(motion: str, S: np.ndarray, theta: np.ndarray) -> np.ndarray:
         small = np.abs(a) < _SMALL
         aa = np.where(small, 1.0, a)
         sa = np.where(small, 1.0 - a * a / 6.0, s / aa)
-        ca = np.where(small, a / 2.0, (1.0 - c) / aa)
+        ca = np.where(small, a / 2.0, 2.0 * np.sin(aa / 2.0) ** 2 / aa)     # 1 - cos(a), without cancellation
         T = np.zeros((N, 3, 3))
         T[:, 0, 0], T[:, 0, 1], T[:, 1, 0], T[:, 1, 1] = c, -s, s, c
         T[:, 0, 2] = sa * v[:, 0] - ca * v[:, 1]
