@@ -14,7 +14,14 @@ from mobilitylab.analysis.finite._batch import (
     log_batch,
     skew_batch,
 )
-from mobilitylab.core.kinematics import exp_twist, exp_twist_planar, exp_twist_spherical, log_pose, rotation
+from mobilitylab.core.kinematics import (
+    exp_twist,
+    exp_twist_planar,
+    exp_twist_spherical,
+    log_pose,
+    log_pose_planar,
+    rotation,
+)
 
 
 # --------------------------------------------------------------------------- skew_batch
@@ -236,3 +243,14 @@ def test_log_batch_spatial_series_coefficient_of_w_squared(a):
     r = log_batch("spatial", T[None])[0]
     assert r[:3] == pytest.approx([0.6 * a, 0.8 * a, 0.0], rel=1e-12, abs=1e-30)
     assert r[3] == pytest.approx((1.0 / 12.0 + a * a / 720.0) * r[0] * r[1], rel=2e-14, abs=0.0)
+
+
+@pytest.mark.parametrize("a", [0.0, 4e-9, -3e-5, 9e-5])
+def test_log_batch_planar_below_its_series_cutoff(a):
+    # the log of the turn a with v = (100, -30): bit for bit log_pose_planar (the same series
+    # sin(a)/a = 1 - a^2/6, (1 - cos a)/a = a/2 - a^3/24), and the twist back to round-off
+    twist = np.array([a, 100.0, -30.0])
+    T = exp_twist_planar(twist)
+    r = log_batch("planar", T[None])[0]
+    assert np.array_equal(r, log_pose_planar(T))
+    assert r == pytest.approx(twist, rel=0.0, abs=5e-14)
