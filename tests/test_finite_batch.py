@@ -254,3 +254,9 @@ def test_log_batch_planar_below_its_series_cutoff(a):
     r = log_batch("planar", T[None])[0]
     assert np.array_equal(r, log_pose_planar(T))
     assert r == pytest.approx(twist, rel=0.0, abs=5e-14)
+
+
+def test_log_batch_planar_at_exactly_its_series_cutoff_takes_the_scalar_branch():
+    T = exp_twist_planar([1e-4, 100.0, -30.0])
+    assert np.arctan2(T[1, 0], T[0, 0]) == 1e-4                     # the closed form, as in log_pose_planar
+    assert np.array_equal(log_batch("planar", T[None])[0], log_pose_planar(T))
