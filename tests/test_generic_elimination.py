@@ -8,51 +8,12 @@ import warnings
 
 import numpy as np
 import pytest
+from modular_reference import constraint_system, rank_mod_p, solves
 
 import mobilitylab.analysis.generic as G
 from mobilitylab.core.model import Joint, Mechanism
 
 P = G.PRIME
-
-
-def _rank(M) -> int:
-    """Rank mod p of an integer matrix by plain Python Gauss elimination (the reference)."""
-    rows = [[int(x) % P for x in r] for r in M]
-    rank, ncols = 0, len(rows[0]) if rows else 0
-    for c in range(ncols):
-        piv = next((i for i in range(rank, len(rows)) if rows[i][c]), None)
-        if piv is None:
-            continue
-        rows[rank], rows[piv] = rows[piv], rows[rank]
-        inv = pow(rows[rank][c], -1, P)
-        rows[rank] = [x * inv % P for x in rows[rank]]
-        for i in range(len(rows)):
-            if i != rank and rows[i][c]:
-                f = rows[i][c]
-                rows[i] = [(x - f * y) % P for x, y in zip(rows[i], rows[rank])]
-        rank += 1
-    return rank
-
-
-def _system(m: Mechanism, Ws, order) -> list[list[int]]:
-    """The rows of ``W_j (t_b - t_a) = 0`` as Python ints (columns: the bodies of ``order``, D each)."""
-    D, pos = m.D, {b: k for k, b in enumerate(order)}
-    out = []
-    for pair, W in zip(m.pairs, Ws):
-        for w in np.asarray(W).tolist():
-            row = [0] * (D * len(order))
-            for sign, body in ((-1, pair.a), (1, pair.b)):
-                if body in pos:
-                    for j, x in enumerate(w):
-                        row[D * pos[body] + j] = (row[D * pos[body] + j] + sign * x) % P
-            out.append(row)
-    return out
-
-
-def _solves(A: list[list[int]], X: np.ndarray) -> bool:
-    """Every column of ``X`` solves ``A x = 0`` mod p (exact Python arithmetic)."""
-    cols = np.asarray(X).T.tolist()
-    return all(sum(a * int(x) for a, x in zip(row, col)) % P == 0 for row in A for col in cols)
 
 
 # --------------------------------------------------------------------------- _mulmod
@@ -162,7 +123,7 @@ def test_every_random_number_is_drawn_from_the_whole_field():
     order = G._elimination_order(m)
     rank, X = G._frontal(m, [Ws], order, 2, rng)
     assert rng.ranges == {(0, P)}                            # uniform on [0, p): the Schwartz-Zippel premise
-    assert rank == _rank(_system(m, Ws, order)) and _solves(_system(m, Ws, order), X[0])
+    assert rank == rank_mod_p(constraint_system(m, Ws, order)) and solves(constraint_system(m, Ws, order), X[0])
 
 
 # --------------------------------------------------------------------------- _frontal
@@ -177,7 +138,7 @@ def test_a_front_exactly_at_the_memory_limit_is_eliminated(monkeypatch):
     draws = [G._constraint_rows(m, rng)[0] for _ in range(2)]
     monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 30)         # 5 rows x 6 columns, body by body
     rank, X = G._frontal(m, draws[:1], ["a", "b"], 0, rng)
-    assert rank == 10 == _rank(_system(m, draws[0], ["a", "b"]))
+    assert rank == 10 == rank_mod_p(constraint_system(m, draws[0], ["a", "b"]))
     with pytest.raises(G._Diverged, match=r"^the stacked front is too large$"):   # 2 x 30 > 30
         G._frontal(m, draws, ["a", "b"], 0, rng)
     monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 60)
@@ -197,9 +158,9 @@ def test_a_body_without_rows_gives_an_empty_step_and_the_rest_is_still_eliminate
     assert [W.shape[0] for W in Ws] == [2, 0, 2]
     monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 6)          # every front: 2 rows x 3 columns (or empty)
     rank, X = G._frontal(m, [Ws], order, 3, rng)
-    A = _system(m, Ws, order)
-    assert rank == 4 == _rank(A)
-    assert X.shape == (1, 9, 3) and _solves(A, X[0]) and _rank(X[0].T) == 3
+    A = constraint_system(m, Ws, order)
+    assert rank == 4 == rank_mod_p(A)
+    assert X.shape == (1, 9, 3) and solves(A, X[0]) and rank_mod_p(X[0].T) == 3
     monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 5)
     with pytest.raises(G._TooLarge):
         G._frontal(m, [Ws], order, 0, rng)
@@ -224,10 +185,10 @@ def test_carried_rows_at_the_slack_limit_are_kept_and_the_fronts_have_their_stat
     m, Ws = _carried_nine_rows()
     order = ["a", "b"]
     rng = np.random.default_rng(8)
-    A = _system(m, Ws, order)
+    A = constraint_system(m, Ws, order)
     monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 198)
     rank, X = G._frontal(m, [Ws], order, 1, rng)
-    assert rank == 12 == _rank(A) and X.shape == (1, 12, 1)
+    assert rank == 12 == rank_mod_p(A) and X.shape == (1, 12, 1)
     monkeypatch.setattr(G, "MAX_FRONT_ENTRIES", 197)        # the front of b, with all 9 carried rows, is too big
     with pytest.raises(G._TooLarge, match="reaches 1 bodies"):
         G._frontal(m, [Ws], order, 0, rng)
@@ -241,22 +202,22 @@ def test_constraint_rows_are_taken_mod_p_whatever_their_representatives():
     rank, X = G._frontal(m, [[W]], ["a"], 2, rng)
     assert rank == 2
     A = [[0, 1, 0], [P - 1, 0, 1]]
-    assert _rank(A) == 2 and _solves(A, X[0]) and X[0].any()
+    assert rank_mod_p(A) == 2 and solves(A, X[0]) and X[0].any()
 
 
 def test_null_vectors_none_one_or_several_of_exact_integers_spanning_the_null_space():
     m = _two_on_ground()
     rng = np.random.default_rng(5)
     Ws = G._constraint_rows(m, rng)[0]
-    A = _system(m, Ws, ["a", "b"])                          # 10 rows, 12 columns: a 2-dimensional null space
+    A = constraint_system(m, Ws, ["a", "b"])                          # 10 rows, 12 columns: a 2-dimensional null space
     rank, X = G._frontal(m, [Ws], ["a", "b"], 0, rng)
     assert rank == 10 and X is None
     rank, X = G._frontal(m, [Ws], ["a", "b"], 1, rng)
-    assert X.shape == (1, 12, 1) and X.dtype == np.int64 and X.any() and _solves(A, X[0])
+    assert X.shape == (1, 12, 1) and X.dtype == np.int64 and X.any() and solves(A, X[0])
     rank, X = G._frontal(m, [Ws, Ws], ["a", "b"], 2, rng)
     assert X.shape == (2, 12, 2) and X.dtype == np.int64
     for k in range(2):
-        assert _solves(A, X[k]) and _rank(X[k].T) == 2       # two independent null vectors per draw
+        assert solves(A, X[k]) and rank_mod_p(X[k].T) == 2       # two independent null vectors per draw
     assert not np.array_equal(X[0], X[1])                    # each draw its own random null vectors
 
 

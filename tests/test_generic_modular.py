@@ -4,31 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from modular_reference import constraint_system, rank_mod_p
 from random_mechanisms import random_body_bar
 
 import mobilitylab.analysis.generic as G
 from mobilitylab.core.model import Joint, Mechanism
 
 P = G.PRIME
-
-
-def _rank_mod_p(M: np.ndarray) -> int:
-    """Rank of an integer matrix mod p by plain Python Gauss elimination (the reference)."""
-    rows = [[int(x) % P for x in r] for r in M]
-    rank, ncols = 0, len(rows[0]) if rows else 0
-    for c in range(ncols):
-        piv = next((i for i in range(rank, len(rows)) if rows[i][c]), None)
-        if piv is None:
-            continue
-        rows[rank], rows[piv] = rows[piv], rows[rank]
-        inv = pow(rows[rank][c], -1, P)
-        rows[rank] = [x * inv % P for x in rows[rank]]
-        for i in range(len(rows)):
-            if i != rank and rows[i][c]:
-                f = rows[i][c]
-                rows[i] = [(x - f * y) % P for x, y in zip(rows[i], rows[rank])]
-        rank += 1
-    return rank
 
 
 def _grid(N: int, seed: int, kinds: tuple = ("S", "P", "R"), probs: tuple = (0.4, 0.3, 0.3)) -> Mechanism:
@@ -40,21 +22,6 @@ def _grid(N: int, seed: int, kinds: tuple = ("S", "P", "R"), probs: tuple = (0.4
     return Mechanism([Joint(str(k), (name(*a), name(*b))) for (a, b), k in zip(pairs, chosen)], ground=name(0, 0))
 
 
-def _system(m: Mechanism, Ws: list[np.ndarray], order: list[str]) -> np.ndarray:
-    """The whole system ``W_j (t_b - t_a) = 0`` (columns: the bodies of ``order``, D each)."""
-    D, pos = m.D, {b: k for k, b in enumerate(order)}
-    out = []
-    for pair, W in zip(m.pairs, Ws):
-        for w in W:
-            row = np.zeros(D * len(order), np.int64)
-            for sign, body in ((-1, pair.a), (1, pair.b)):
-                if body in pos:
-                    k = pos[body]
-                    row[D * k:D * (k + 1)] = (row[D * k:D * (k + 1)] + sign * w) % P
-            out.append(row)
-    return np.array(out, np.int64).reshape(len(out), D * len(order))
-
-
 @pytest.mark.parametrize("seed, kinds", [(0, ("S", "P", "R")), (1, ("S", "P", "R")), (2, ("S",)), (3, ("S",))])
 def test_stacked_draws_give_each_draw_its_own_rank_and_null_vectors(seed, kinds):
     m = _grid(4, seed, kinds, [1 / len(kinds)] * len(kinds))      # ball joints only: the grid moves
@@ -64,8 +31,8 @@ def test_stacked_draws_give_each_draw_its_own_rank_and_null_vectors(seed, kinds)
     rank, X = G._frontal(m, draws, order, 2, rng)
     assert X.shape == (3, m.D * len(order), 2)
     for k, Ws in enumerate(draws):
-        A = _system(m, Ws, order)
-        assert rank == _rank_mod_p(A) == G._frontal(m, [Ws], order, 0, rng)[0]
+        A = constraint_system(m, Ws, order)
+        assert rank == rank_mod_p(A) == G._frontal(m, [Ws], order, 0, rng)[0]
         assert not G._matmul_mod(A, X[k]).any()               # both null vectors solve the draw's system
     assert X.any() == (rank < m.D * len(order))                  # nonzero exactly when the system has a null space
 
@@ -79,7 +46,7 @@ def test_draws_that_need_different_pivots_are_eliminated_one_by_one():
     with pytest.raises(G._Diverged):
         G._frontal(m, [good, bad], order, 2, rng)
     assert G._frontal(m, [bad], order, 0, rng)[0] == 0
-    assert G._frontal(m, [good], order, 0, rng)[0] == _rank_mod_p(_system(m, good, order))
+    assert G._frontal(m, [good], order, 0, rng)[0] == rank_mod_p(constraint_system(m, good, order))
     short = [W[:1] for W in good]                  # one row per pair: the draws' shapes differ
     with pytest.raises(G._Diverged, match="pair 0"):
         G._frontal(m, [good, short], order, 0, rng)
@@ -94,7 +61,7 @@ def test_stacked_gauss_jordan_matches_each_matrix_alone():
     for k in range(3):
         Rk, ck, rk = G._gauss_jordan(A[k], 9)
         assert (ck, rk) == (pcols, prows) and np.array_equal(Rk, R[k])
-        assert len(pcols) == _rank_mod_p(A[k])
+        assert len(pcols) == rank_mod_p(A[k])
     B = A.copy()
     B[1, :, 0] = 0                                 # column 0: a pivot in two matrices, none in the third
     with pytest.raises(G._Diverged, match="column 0"):
@@ -154,8 +121,8 @@ def test_stacked_rank_equals_the_reference_rank_on_random_mechanisms(motion, see
     draws = [G._constraint_rows(m, rng)[0] for _ in range(2)]
     rank, X = G._frontal(m, draws, order, 2, rng)
     for k, Ws in enumerate(draws):
-        A = _system(m, Ws, order)
-        assert rank == _rank_mod_p(A)
+        A = constraint_system(m, Ws, order)
+        assert rank == rank_mod_p(A)
         assert not G._matmul_mod(A, X[k]).any()
 
 
@@ -176,10 +143,10 @@ def test_matmul_mod_of_stacks_and_of_long_sums():
 def _check_annihilator(S: np.ndarray, W: np.ndarray, rank: int) -> None:
     """``W`` spans ``{w : S w = 0}`` mod p (plain Python): ``D - rank S`` rows, each solving S, independent."""
     f, D = S.shape
-    assert rank == _rank_mod_p(S)
+    assert rank == rank_mod_p(S)
     assert W.dtype == np.int64 and W.shape == (D - rank, D)
     assert all(sum(int(a) * int(b) for a, b in zip(w, s)) % P == 0 for w in W for s in S)
-    assert _rank_mod_p(W) == D - rank
+    assert rank_mod_p(W) == D - rank
 
 
 def test_annihilator_of_one_joint_by_hand():
@@ -234,7 +201,7 @@ def test_random_twist_bases_have_their_type_s_shape_and_structure(motion, kind, 
     assert 0 <= S.min() and S.max() < P
     recip = lambda s, t: (_dot(s[:3], t[3:]) + _dot(s[3:], t[:3])) % P  # noqa: E731 (twice u.m for s = t)
     for T in S:
-        assert _rank_mod_p(T) == f
+        assert rank_mod_p(T) == f
         if motion == "spatial" and kind in ("R", "C", "U", "S"):     # lines (u, p x u): u . m = 0
             assert all(recip(t, t) == 0 for t in T[:1 if kind == "C" else f])
         if kind == "H":
@@ -257,7 +224,7 @@ def test_random_twist_bases_have_their_type_s_shape_and_structure(motion, kind, 
     for T, W in zip(S, Ws):
         _check_annihilator(T, W, f)
         alone, rank = G._annihilator(T)                             # the zero-pivot path on the same draw
-        assert rank == f and _rank_mod_p(np.vstack([W, alone])) == D - f   # one null space
+        assert rank == f and rank_mod_p(np.vstack([W, alone])) == D - f   # one null space
 
 
 # --------------------------------------------------------------------------- modular_generic's bookkeeping
