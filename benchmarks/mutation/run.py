@@ -4,7 +4,7 @@ Each module is mutated alone and checked only by its own fast unit tests (the
 tests that mirror it; no notebooks, no browser tests, no doctests), in a
 staging copy of the repository under ``--work`` (default
 ``/tmp/mobilitylab-mutation``), so nothing is written into the checkout but the
-score file.
+records under ``benchmarks/mutation/`` (scores, verdicts, survivors).
 
     python benchmarks/mutation/run.py core/linalg.py analysis/grubler.py   # some modules
     python benchmarks/mutation/run.py --all                                   # every module below
@@ -12,13 +12,16 @@ score file.
     python benchmarks/mutation/run.py core/io.py --mutants 'mobilitylab.core.io.x_loads*'   # a part
     python benchmarks/mutation/run.py core/io.py --survivors    # after new tests: the survivors again
 
-Verdicts are kept per module in ``--work`` (``<module>.status.json``); a run of
-some mutants (``--mutants``, ``--survivors``) is merged into them, so the score
-counts every mutant (those never run are "not checked" and make the run partial).
+Every mutant's verdict is kept in ``benchmarks/mutation/verdicts/<module>.json`` and
+restored before a run, so a plain run resumes an interrupted one and runs only the
+mutants of functions changed since; ``--mutants`` and ``--survivors`` run those mutants
+again, ``--fresh`` ignores the kept verdicts, ``--minutes`` stops a run and keeps what was
+judged.  The score counts every mutant (those never run are "not checked" and make the
+run partial).
 
 One mutant runs at a time by default (``--jobs N`` for more): the machine is shared.
 
-Needs ``pip install -r benchmarks/requirements.txt`` (mutmut).  Scores go to
+Needs ``pip install -r requirements-dev.txt`` (mutmut).  Scores go to
 ``benchmarks/mutation/scores.json`` (merged per module, with the date and the
 mutmut version); the surviving mutants of each module are listed in
 ``benchmarks/mutation/survivors/<module>.txt`` for review.  The report with the
