@@ -508,3 +508,28 @@ def test_text_without_a_source_is_named_string():
     with pytest.raises(MechanismFileError) as err:
         loads("{")
     assert str(err.value).startswith("<string>: malformed JSON at line 1, column 2")
+
+
+@pytest.mark.parametrize("fmt, error", [
+    ("json", RecursionError("maximum recursion depth exceeded")),
+    ("json", ValueError("Exceeds the limit (4300 digits) for integer string conversion")),
+    ("yaml", RecursionError("maximum recursion depth exceeded")),
+    ("yaml", OverflowError("int too large to convert to float")),
+])
+def test_parser_failures_past_the_limits_are_one_error_naming_the_file_and_the_cause(monkeypatch, fmt, error):
+    # The depth and digit limits are checked before parsing, so no known input reaches these handlers; a
+    # parser that fails anyway (another Python, another PyYAML) must still give one clear error.
+    import yaml
+
+    def fail(*args, **kwargs):
+        raise error
+
+    if fmt == "json":
+        monkeypatch.setattr(json, "loads", fail)
+    else:
+        monkeypatch.setattr(yaml, "load", fail)
+    kind = fmt.upper()
+    with pytest.raises(MechanismFileError) as caught:
+        loads("{}", source="hinge.mech", fmt=fmt)
+    assert str(caught.value) == f"hinge.mech: {kind} that cannot be read ({error})"
+    assert caught.value.__cause__ is None and caught.value.__suppress_context__
