@@ -260,3 +260,13 @@ def test_log_batch_planar_at_exactly_its_series_cutoff_takes_the_scalar_branch()
     T = exp_twist_planar([1e-4, 100.0, -30.0])
     assert np.arctan2(T[1, 0], T[0, 0]) == 1e-4                     # the closed form, as in log_pose_planar
     assert np.array_equal(log_batch("planar", T[None])[0], log_pose_planar(T))
+
+
+def test_log_batch_planar_of_small_turns_above_the_series_has_no_cancellation():
+    # the batched planar log computes (1 - cos a) / a as 2 sin^2(a/2) / a, as log_pose_planar does: the round
+    # trip from exp_twist_planar holds to a few ulp just above the 1e-4 cut-off (1.8e-12 with 1 - cos a)
+    a = np.concatenate([np.geomspace(1.0001e-4, 1e-1, 100), -np.geomspace(1.0001e-4, 1e-1, 100)])
+    S = np.stack([a, np.full_like(a, 0.3), np.full_like(a, -1.1)], axis=1)
+    T = np.stack([exp_twist_planar(s) for s in S])
+    worst = float(np.max(np.abs(log_batch("planar", T) - S) / np.abs(S)))
+    assert 0.0 <= worst < 4e-15

@@ -379,6 +379,18 @@ def test_planar_log_series_by_hand_with_a_long_lever():
     assert np.allclose(log_pose_planar(T), [a, 0, vy], rtol=0, atol=3e-12)
 
 
+def test_planar_log_of_small_turns_above_the_series_has_no_cancellation():
+    # Just above the series cut-off (1e-4) the closed form (1 - cos a) / a loses half the digits of its
+    # 5e-5-sized value; 2 sin^2(a/2) / a does not. The round trip exp -> log then holds to a few ulp (it was
+    # 1.8e-12 relative with 1 - cos a), checked at 200 turns from 1e-4 to 1e-1, both signs.
+    worst = 0.0
+    for a in np.geomspace(1.0001e-4, 1e-1, 100):
+        for sign in (1.0, -1.0):
+            S = np.array([sign * a, 0.3, -1.1])
+            worst = max(worst, float(np.max(np.abs(log_pose_planar(exp_twist_planar(S)) - S) / np.abs(S))))
+    assert 0.0 <= worst < 4e-15
+
+
 def test_log_pose_of_an_exact_half_turn_by_hand():
     # a half turn about z through (1, 0, 0): R = diag(-1, -1, 1), t = (2, 0, 0); the twist pi (u, r x u)
     T = np.eye(4)

@@ -288,7 +288,7 @@ def log_pose_planar(T: np.ndarray) -> np.ndarray:
     if abs(a) < 1e-4:
         sa, ca = 1.0 - a * a / 6.0, a / 2.0 - a ** 3 / 24.0
     else:
-        sa, ca = np.sin(a) / a, (1.0 - np.cos(a)) / a
+        sa, ca = np.sin(a) / a, 2.0 * np.sin(a / 2.0) ** 2 / a    # 2 sin^2(a/2) = 1 - cos(a), without cancellation
     det = sa * sa + ca * ca
     px, py = T[0, 2], T[1, 2]
     return np.array([a, (sa * px + ca * py) / det, (-ca * px + sa * py) / det])

@@ -169,7 +169,7 @@ def log_batch(motion: str, T: np.ndarray) -> np.ndarray:
         small = np.abs(a) < 1e-4
         aa = np.where(small, 1.0, a)
         sa = np.where(small, 1.0 - a * a / 6.0, np.sin(aa) / aa)
-        ca = np.where(small, a / 2.0 - a ** 3 / 24.0, (1.0 - np.cos(aa)) / aa)
+        ca = np.where(small, a / 2.0 - a ** 3 / 24.0, 2.0 * np.sin(aa / 2.0) ** 2 / aa)   # = (1 - cos a) / a
         det = sa * sa + ca * ca
         px, py = T[:, 0, 2], T[:, 1, 2]
         return np.stack([a, (sa * px + ca * py) / det, (-ca * px + sa * py) / det], axis=1)
