@@ -140,6 +140,9 @@ def test_tangent_cone_accepts_an_objective_of_exactly_cone_tol():
     A = np.array([a for a, _ in cone])
     for axis in np.eye(2):
         assert np.abs(A @ axis).max() == 1.0
+    # ties keep the order of the starts (a stable sort, so that the seeded result does not depend on numpy's sort):
+    # the axes, the last starts, with the largest accepted objective, come last, e0 before e1
+    assert [np.abs(a).tolist() for a, _ in cone[-2:]] == [[1.0, 0.0], [0.0, 1.0]]
 
 
 class _Starts:
