@@ -139,6 +139,13 @@ rank (relative tolerance ``rtol``), ``F = n_x - r`` the instantaneous mobility.
    second-order rigid, hence isolated (by the curve selection lemma a
    non-isolated configuration has an analytic curve through it, whose first
    non-zero derivative is a second-order flex), and the answer 0 stands.
+   The theorem needs the cone to be empty; the search only fails to find a
+   direction in it, from finitely many starts, so this step is numerical
+   evidence, not a proof (the evidence says "the tangent-cone search found no
+   second-order flex").  On 109 random pairs of forms in three coordinates with
+   real common zeros, checked against a brute-force search of the sphere, it
+   found at least one direction every time; with more coordinates it can miss
+   some of several directions.
    The search only helps ``k = 1``: a branch of dimension ``k >= 2`` through a
    bifurcation that the random slices miss is reported with dimension 1.
 

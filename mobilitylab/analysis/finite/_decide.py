@@ -488,7 +488,7 @@ class _Search:
         out.mobility, out.path_ranks = finite, ranks
         out.verdict = _verdict(finite, self.F, ranks, self.r0, idle)
         if finite == 0:
-            what = ("second-order rigidity: no second-order flex (empty tangent cone)" if self.cone_empty else
+            what = ("second-order rigidity: the tangent-cone search found no second-order flex" if self.cone_empty else
                     "no assembled configuration found: no slice met them and no second-order flex extends")
             out.evidence = {"argument": what, "slices": len(out.slices)}
             return
