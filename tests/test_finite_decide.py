@@ -202,3 +202,54 @@ def test_stress_span_cuts_at_span_tol_times_the_largest_row():
 def test_stress_span_of_vanishing_forms_is_one_zero_column():
     W, PS = _span_of(np.zeros((3, 2, 2)))
     assert W.shape == (3, 1) and not W.any() and not PS.any()
+
+
+# --------------------------------------------------------------------------- second_order: both paths, the same slices
+def test_dense_and_sparse_paths_try_the_same_slices_after_the_prestress_search():
+    """The change-point four-bar (one self-stress, two flexes): the sparse path draws as many numbers from the
+    slices' stream as the dense prestress search does, so both try the same slices, in the same order, and meet
+    the assembled configurations at the same points (to the solvers' accuracy)."""
+    d = finite_mobility(change_point_fourbar(), method="dense")
+    s = finite_mobility(change_point_fourbar(), method="sparse")
+    assert (d.mobility, d.verdict) == (s.mobility, s.verdict) == (1, "singular")
+    assert d.second_order_forms.shape == s.second_order_forms.shape == (1, 2, 2)
+    assert d.prestress_margin < 0 and s.prestress_margin < 0        # an indefinite form: not prestress stable
+    assert len(d.slices) == len(s.slices) == 4
+    assert [(x["k"], x["found"]) for x in d.slices] == [(x["k"], x["found"]) for x in s.slices]
+    assert np.allclose([x["distance"] for x in d.slices], [x["distance"] for x in s.slices], rtol=0, atol=1e-9)
+    assert d.path_ranks == s.path_ranks == [2, 3]
+
+
+def two_flat_fourbars():
+    """Two change-point four-bars folded flat on the same frame (grounds 2, cranks 1 and 1.5): two self-stresses,
+    four flexes, each loop's form indefinite."""
+    def fourbar(P, names):
+        return [Joint("R", (names[i], names[(i + 1) % 4]), point=P[i]) for i in range(4)]
+    return Mechanism(fourbar([(0, 0), (1, 0), (3, 0), (2, 0)], ("frame", "c1", "k1", "r1"))
+                     + fourbar([(0, 1), (1.5, 1), (3.5, 1), (2, 1)], ("frame", "c2", "k2", "r2")), motion="planar")
+
+
+def _best_smallest_eigenvalue(Qs):
+    """max over unit w = (cos t, sin t) of the smallest eigenvalue of w_0 Q_0 + w_1 Q_1, by a grid on the circle
+    refined twice around its best point."""
+    def lam(t):
+        return np.linalg.eigvalsh(np.cos(t)[:, None, None] * Qs[0] + np.sin(t)[:, None, None] * Qs[1])[:, 0]
+    t = np.linspace(0, 2 * np.pi, 3601)
+    for width in (2 * np.pi / 3600, 1e-5):
+        v = lam(t)
+        best = t[np.argmax(v)]
+        t = np.linspace(best - width, best + width, 2001)
+    return float(lam(t).max())
+
+
+def test_sparse_prestress_search_is_seeded_and_finds_the_best_stress():
+    """The sparse path's prestress search draws its starts from a stream of ``seed``: the same seed gives the
+    same margin, bit for bit; and the margin is (to 1e-4, never above) the best smallest eigenvalue over the
+    unit stresses, found here by a grid on the circle of the two projected forms."""
+    a = finite_mobility(two_flat_fourbars(), method="sparse", path_steps=1)
+    b = finite_mobility(two_flat_fourbars(), method="sparse", path_steps=1)
+    assert a.second_order_forms.shape == (2, 4, 4) and (a.instantaneous, a.mobility) == (4, 2)
+    assert a.prestress_margin == b.prestress_margin
+    best = _best_smallest_eigenvalue(a.second_order_forms)
+    assert best < -0.1                                      # no stress makes both indefinite forms definite
+    assert best - 1e-4 <= a.prestress_margin <= best + 1e-8
