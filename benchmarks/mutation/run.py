@@ -49,7 +49,8 @@ FINITE_TESTS = ["tests/test_finite.py", "tests/test_finite_verdicts.py", "tests/
                 *(t for t in ["tests/test_finite_numerics.py", "tests/test_finite_motion.py",
                               "tests/test_finite_batch.py", "tests/test_finite_second_order.py",
                               "tests/test_finite_prestress.py", "tests/test_finite_model.py",
-                              "tests/test_finite_decide.py", "tests/test_finite_decide_cone.py"]
+                              "tests/test_finite_decide.py", "tests/test_finite_decide_cone.py",
+                              "tests/test_finite_decide_part.py"]
                    if (ROOT / t).exists())]
 
 #: module (under mobilitylab/) -> its own unit tests
