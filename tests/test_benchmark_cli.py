@@ -83,3 +83,31 @@ def test_mutation_verdicts_survive_a_save_and_a_restore(tmp_path, monkeypatch):
     back = json.loads(run._meta_path(restored_stage, "core/checks.py").read_text(encoding="utf-8"))
     assert back["exit_code_by_key"] == codes and back["hash_by_function_name"] == hashes
     assert run.restore_verdicts(tmp_path / "elsewhere", "core/io.py") == ({}, {})  # nothing kept for io
+
+
+def test_collect_records_the_verdicts_an_interrupted_run_left_without_running_mutmut(tmp_path, monkeypatch):
+    run = _mutation_runner()
+    monkeypatch.setattr(run, "VERDICTS", tmp_path / "verdicts")
+    monkeypatch.setattr(run, "HERE", tmp_path)
+    monkeypatch.setattr(run, "_version", lambda: "3.10.0")
+    monkeypatch.setattr(run.subprocess, "Popen", None)                  # nothing may be started
+    prefix = "mobilitylab.core.checks.x_f__mutmut_"
+    status = {prefix + "1": "killed", prefix + "2": "survived", prefix + "3": "not checked",
+              prefix + "4": "timeout"}
+    monkeypatch.setattr(run, "_results", lambda stage, env: status)
+    stage = tmp_path / "work" / "core_checks"
+    meta = run._meta_path(stage, "core/checks.py")
+    meta.parent.mkdir(parents=True)
+    meta.write_text(json.dumps({"exit_code_by_key": {prefix + "1": 1, prefix + "2": 0, prefix + "3": None,
+                                                     prefix + "4": -24},
+                                "hash_by_function_name": {"x_f": "abc"}}))
+    r = run.run_module("core/checks.py", tmp_path / "work", 1, show=0, collect=True)
+    assert (r["mutants"], r["killed"], r["survived"], r["timeouts"], r["not_checked"]) == (4, 2, 1, 1, 1)
+    assert r["partial"] is True and r["score"] == round(2 / 3, 4) and r["mutmut_exit"] is None
+    assert r["this_run"]["collected_from_an_interrupted_run"] is True and r["this_run"]["mutants_run"] == 3
+    saved = json.loads((tmp_path / "verdicts" / "core_checks.json").read_text(encoding="utf-8"))
+    assert saved["exit_codes"] == {"mobilitylab.core.checks.x_f": [1, 0, None, -24]}
+    listed = (tmp_path / "survivors" / "core_checks.txt").read_text(encoding="utf-8")
+    assert prefix + "2: survived" in listed and prefix + "1:" not in listed
+    with pytest.raises(SystemExit, match="no verdicts of core/io.py"):
+        run.run_module("core/io.py", tmp_path / "work", 1, collect=True)

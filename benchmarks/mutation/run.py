@@ -11,6 +11,7 @@ records under ``benchmarks/mutation/`` (scores, verdicts, survivors).
     python benchmarks/mutation/run.py --list
     python benchmarks/mutation/run.py core/io.py --mutants 'mobilitylab.core.io.x_loads*'   # a part
     python benchmarks/mutation/run.py core/io.py --survivors    # after new tests: the survivors again
+    python benchmarks/mutation/run.py core/io.py --collect      # record what an interrupted run left in --work
 
 Every mutant's verdict is kept in ``benchmarks/mutation/verdicts/<module>.json`` and
 restored before a run, so a plain run resumes an interrupted one and runs only the
@@ -196,7 +197,8 @@ NO_TESTS = (5, 33)  # no test reached the mutated function (run again by --survi
 
 def run_module(module: str, work: Path, max_children: int, show: int = 40,
                mutants: list[str] | None = None, survivors_only: bool = False,
-               timeout_multiplier: float = 5.0, fresh: bool = False, minutes: float | None = None) -> dict:
+               timeout_multiplier: float = 5.0, fresh: bool = False, minutes: float | None = None,
+               collect: bool = False) -> dict:
     """Stage ``module``, run mutmut on it, collect the verdicts.
 
     The verdicts kept in ``verdicts/`` are restored first (unless ``fresh``), so a plain
@@ -204,7 +206,12 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
     functions changed since.  ``mutants`` (names or globs) and ``survivors_only`` (the
     survivors in ``verdicts/``, and the mutants no test reached) run those mutants again, whatever their verdict.
     ``minutes`` stops the run after that long (SIGINT to mutmut); what was judged is kept.
+    ``collect`` runs nothing: it records the verdicts of the staging copy a run left behind
+    (a run whose recording was interrupted), as they are, without the kept ones merged.
     """
+    if collect:
+        return _record(module, work / module.replace("/", "_").removesuffix(".py"), show, {}, {}, [], False,
+                       _dt.datetime.now(_dt.timezone.utc), None, timeout_multiplier, collected=True)
     stage = _stage(module, work, timeout_multiplier)
     saved, saved_hashes = ({}, {}) if fresh else restore_verdicts(stage, module)
     patterns = list(mutants or [])
@@ -234,6 +241,17 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
                 proc.wait()
     if not _meta_path(stage, module).exists():
         raise SystemExit(f"mutmut wrote no verdicts for {module}: see {log_file}")
+    return _record(module, stage, show, saved, saved_hashes, patterns, stopped, started, proc.returncode,
+                   timeout_multiplier)
+
+
+def _record(module: str, stage: Path, show: int, saved: dict, saved_hashes: dict, patterns: list[str],
+            stopped: bool, started: _dt.datetime, exit_code: int | None, timeout_multiplier: float,
+            collected: bool = False) -> dict:
+    """Keep the verdicts of ``stage`` in ``verdicts/``, list its survivors, and return the score record."""
+    if not _meta_path(stage, module).exists():
+        raise SystemExit(f"no verdicts of {module} in {stage}")
+    env = dict(os.environ, PYTHONPATH=str(stage), MOBILITYLAB_NO_LIVE="1")
     save_verdicts(stage, module)
     meta = json.loads(_meta_path(stage, module).read_text())
     codes, hashes = meta["exit_code_by_key"], meta["hash_by_function_name"]
@@ -268,8 +286,9 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
                       if k not in ("killed", "timeout", "survived", "no tests", "not checked")},
             "score": round(killed / judged, 4) if judged else None, "seconds": round(seconds),
             "this_run": {"mutants_run": len(ran), "seconds": round(seconds), "load": os.getloadavg()[0],
-                         "merged_with_earlier_runs": bool(saved), "stopped_at_time_limit": stopped},
-            "mutmut_exit": proc.returncode, "mutmut": _version(), "timeout_multiplier": timeout_multiplier}
+                         "merged_with_earlier_runs": bool(saved), "stopped_at_time_limit": stopped,
+                         **({"collected_from_an_interrupted_run": True} if collected else {})},
+            "mutmut_exit": exit_code, "mutmut": _version(), "timeout_multiplier": timeout_multiplier}
 
 
 def _version() -> str:
@@ -298,6 +317,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="ignore the verdicts kept in benchmarks/mutation/verdicts/ and run every mutant")
     ap.add_argument("--minutes", type=float, metavar="M",
                     help="stop each module's run after M minutes, keeping (and recording) what was judged")
+    ap.add_argument("--collect", action="store_true",
+                    help="run nothing: record the verdicts a run left in its staging copy under --work (when "
+                         "the run was interrupted before it recorded them)")
     ap.add_argument("--show", type=int, default=40, help="survivors listed with their diff (the rest by name)")
     args = ap.parse_args(argv)
     if args.list:
@@ -313,7 +335,7 @@ def main(argv: list[str] | None = None) -> int:
     scores_file = HERE / "scores.json"
     for module in modules:
         r = run_module(module, Path(args.work), args.max_children, args.show, args.mutants, args.survivors,
-                       args.timeout_multiplier, args.fresh, args.minutes)
+                       args.timeout_multiplier, args.fresh, args.minutes, args.collect)
         # read the record only now: a run takes long, and the file may have changed meanwhile (a rebase
         # bringing other modules' entries); only this module's entry is replaced
         scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
