@@ -20,6 +20,7 @@ The mechanisms (numbers worked by hand):
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -28,6 +29,7 @@ from mobilitylab.analysis.finite import _decide as decide
 from mobilitylab.analysis.finite import finite_mobility
 from mobilitylab.analysis.finite._decide import FiniteResult
 from mobilitylab.analysis.instantaneous import instantaneous_mobility
+from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.catalogue import build
 
@@ -37,6 +39,7 @@ TWISTS = "'twists' joints state first-order freedoms only; their finite motion i
          "its type, for example R, P, U or S)"
 RODS = "model rods with two ball joints as bodies instead"
 REGULAR = "constant rank (implicit function theorem)"
+MESSAGE = "method must be 'auto', 'dense' or 'sparse', got {!r}"
 
 
 def tree_note(free, parts):
@@ -87,6 +90,13 @@ def spy_on(monkeypatch, name):
         return real(*args, **kw)
     monkeypatch.setattr(decide, name, spy)
     return calls
+
+
+# --------------------------------------------------------------------------- the arguments
+@pytest.mark.parametrize("method", ["fast", "Dense", None])
+def test_an_unknown_method_is_refused_naming_it(method):
+    with pytest.raises(MechanismError, match=f"^{re.escape(MESSAGE.format(method))}$"):
+        finite_mobility(generic_fourbar(), method=method)
 
 
 # --------------------------------------------------------------------------- what is handed on
@@ -282,3 +292,37 @@ def test_no_branches_are_listed_when_no_part_is_singular():
     r = finite_mobility(rssr(*four_r()))
     assert r.verdict == "mobile" and "branches" not in r.evidence
     assert all("branches" not in p for p in r.evidence["parts"])
+
+
+def test_a_tree_is_its_free_freedoms_with_no_loop_parts():
+    """Two bars hung one from the other from the frame: no loop, 1 + 1 = 2 freedoms, rank 0, mobile."""
+    m = Mechanism([Joint("R", ("frame", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(1, 0))], motion="planar")
+    r = finite_mobility(m)
+    assert (r.mobility, r.instantaneous, r.verdict, r.rank, r.method) == (2, 2, "mobile", 0, "no loops")
+    assert r.evidence == {"argument": "no loops", "free_joint_freedoms": 2, "parts": []}
+    assert r.notes == [tree_note(2, 0)] and r.path_ranks == []
+
+
+def osculating_trammel(theta=0.25, lam=0.05, length=2.0):
+    """The trammel's point at ``lam`` of the bar pinned to a link from the centre of curvature of its ellipse
+    (semi-axes ``(1 - lam) L`` and ``lam L``): one flex, second order but stopped at third order (shaky, rank 5
+    of 6 rows); here with an arm pinned to the link (a joint on no loop)."""
+    p, q = (1 - lam) * length, lam * length
+    A, B = (length * np.cos(theta), 0.0), (0.0, length * np.sin(theta))
+    C = (p * np.cos(theta), q * np.sin(theta))
+    K = ((p * p - q * q) / p * np.cos(theta) ** 3, (q * q - p * p) / q * np.sin(theta) ** 3)
+    return Mechanism([Joint("P", ("frame", "s1"), axis=(1, 0)), Joint("R", ("s1", "rod"), point=A),
+                      Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "rod"), point=B),
+                      Joint("R", ("rod", "link"), point=C), Joint("R", ("link", "frame"), point=K),
+                      Joint("R", ("link", "arm"), point=(3, 3))], motion="planar")
+
+
+def test_the_notes_of_the_parts_follow_the_note_on_the_tree():
+    """The shaky osculating trammel (0 of 1) with an arm (1 of 1): 1 of 2, singular; the part's note on its one
+    second-order flex direction, tried with both signs, comes after the note on the joint on no loop."""
+    r = finite_mobility(osculating_trammel())
+    assert (r.mobility, r.instantaneous, r.verdict, r.rank, r.path_ranks) == (1, 2, "singular", 5, [5])
+    assert r.notes == [tree_note(1, 1), "1 second-order flex direction(s) found; 2 tried, none extends to a curve of "
+                                        "assembled configurations"]
+    (part,) = r.evidence["parts"]
+    assert (part["finite"], part["bodies"], part["slices"]) == (0, 5, 5)
