@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from finite_mechanisms import osculating_trammel
 
 from mobilitylab.analysis import finite as finite_mod
 from mobilitylab.analysis.finite import LoopModel, finite_mobility, finite_motion
@@ -492,20 +493,6 @@ def test_false_second_order_flexes_do_not_extend(monkeypatch, m):
     assert (r.mobility, r.verdict) == (0, SHAKY)
     cone = [s for s in r.slices if s.get("tangent_cone")]
     assert cone and not any(s["found"] for s in cone)
-
-
-def osculating_trammel(theta=0.25, lam=0.05, length=2.0):
-    """An elliptic trammel (rod sliding on the two axes) whose tracing point is pinned to a bar from
-    its centre of curvature, of the length of the radius of curvature: the bar's circle osculates the
-    ellipse, so the flex is second order (Q = 0) but the curvature of the ellipse changes along it."""
-    p, q = (1 - lam) * length, lam * length
-    A, B = (length * np.cos(theta), 0.0), (0.0, length * np.sin(theta))
-    C = (p * np.cos(theta), q * np.sin(theta))
-    K = ((p * p - q * q) / p * np.cos(theta) ** 3, (q * q - p * p) / q * np.sin(theta) ** 3)
-    return Mechanism([Joint("P", ("frame", "s1"), axis=(1, 0)), Joint("R", ("s1", "rod"), point=A),
-                      Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "rod"), point=B),
-                      Joint("R", ("rod", "link"), point=C), Joint("R", ("link", "frame"), point=K)],
-                      motion="planar")
 
 
 def test_second_order_flex_with_a_third_order_obstruction_is_shaky():

@@ -20,6 +20,7 @@ import types
 
 import numpy as np
 import pytest
+from finite_mechanisms import osculating_trammel
 
 from mobilitylab.analysis.finite import DEFAULT_STEP, finite_mobility
 from mobilitylab.analysis.finite import _decide as decide
@@ -39,19 +40,6 @@ def circle_trammel(theta=0.3, length=2.0):
     return Mechanism([Joint("P", ("frame", "s1"), axis=(1, 0)), Joint("R", ("s1", "bar"), point=A),
                       Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "bar"), point=B),
                       Joint("R", ("bar", "rod"), point=C), Joint("R", ("rod", "frame"), point=(0.0, 0.0))],
-                     motion="planar")
-
-
-def osculating_trammel(theta=0.25, lam=0.05, length=2.0):
-    """The trammel's point at ``lam`` of the bar pinned to a rod from the centre of curvature of its ellipse
-    (semi-axes ``(1 - lam) L`` and ``lam L``)."""
-    p, q = (1 - lam) * length, lam * length
-    A, B = (length * np.cos(theta), 0.0), (0.0, length * np.sin(theta))
-    C = (p * np.cos(theta), q * np.sin(theta))
-    K = ((p * p - q * q) / p * np.cos(theta) ** 3, (q * q - p * p) / q * np.sin(theta) ** 3)
-    return Mechanism([Joint("P", ("frame", "s1"), axis=(1, 0)), Joint("R", ("s1", "rod"), point=A),
-                      Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "rod"), point=B),
-                      Joint("R", ("rod", "link"), point=C), Joint("R", ("link", "frame"), point=K)],
                      motion="planar")
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from finite_mechanisms import osculating_trammel
 
 from mobilitylab.analysis.finite import MAX_CONE_DIRECTIONS, _second_order, finite_mobility
 from mobilitylab.analysis.finite._decide import FiniteResult, _Search
@@ -31,19 +32,6 @@ def two_bars():
     (the middle pin moving across), a definite second-order form (the bars would have to stretch)."""
     return Mechanism([Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, 0)),
                       Joint("R", ("bar2", "frame"), point=(2, 0))], motion="planar")
-
-
-def osculating_trammel(theta=0.25, lam=0.05, length=2.0):
-    """An elliptic trammel whose tracing point is pinned to a bar from its centre of curvature, of the length
-    of the radius of curvature: the second-order form vanishes, the flex is obstructed at third order."""
-    p, q = (1 - lam) * length, lam * length
-    A, B = (length * np.cos(theta), 0.0), (0.0, length * np.sin(theta))
-    C = (p * np.cos(theta), q * np.sin(theta))
-    K = ((p * p - q * q) / p * np.cos(theta) ** 3, (q * q - p * p) / q * np.sin(theta) ** 3)
-    return Mechanism([Joint("P", ("frame", "s1"), axis=(1, 0)), Joint("R", ("s1", "rod"), point=A),
-                      Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "rod"), point=B),
-                      Joint("R", ("rod", "link"), point=C), Joint("R", ("link", "frame"), point=K)],
-                     motion="planar")
 
 
 def cone_slices(r):

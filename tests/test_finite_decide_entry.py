@@ -24,6 +24,7 @@ import re
 
 import numpy as np
 import pytest
+from finite_mechanisms import osculating_trammel
 
 from mobilitylab.analysis.finite import _decide as decide
 from mobilitylab.analysis.finite import finite_mobility
@@ -303,24 +304,10 @@ def test_a_tree_is_its_free_freedoms_with_no_loop_parts():
     assert r.notes == [tree_note(2, 0)] and r.path_ranks == []
 
 
-def osculating_trammel(theta=0.25, lam=0.05, length=2.0):
-    """The trammel's point at ``lam`` of the bar pinned to a link from the centre of curvature of its ellipse
-    (semi-axes ``(1 - lam) L`` and ``lam L``): one flex, second order but stopped at third order (shaky, rank 5
-    of 6 rows); here with an arm pinned to the link (a joint on no loop)."""
-    p, q = (1 - lam) * length, lam * length
-    A, B = (length * np.cos(theta), 0.0), (0.0, length * np.sin(theta))
-    C = (p * np.cos(theta), q * np.sin(theta))
-    K = ((p * p - q * q) / p * np.cos(theta) ** 3, (q * q - p * p) / q * np.sin(theta) ** 3)
-    return Mechanism([Joint("P", ("frame", "s1"), axis=(1, 0)), Joint("R", ("s1", "rod"), point=A),
-                      Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "rod"), point=B),
-                      Joint("R", ("rod", "link"), point=C), Joint("R", ("link", "frame"), point=K),
-                      Joint("R", ("link", "arm"), point=(3, 3))], motion="planar")
-
-
 def test_the_notes_of_the_parts_follow_the_note_on_the_tree():
     """The shaky osculating trammel (0 of 1) with an arm (1 of 1): 1 of 2, singular; the part's note on its one
     second-order flex direction, tried with both signs, comes after the note on the joint on no loop."""
-    r = finite_mobility(osculating_trammel())
+    r = finite_mobility(osculating_trammel(arm=(3, 3)))
     assert (r.mobility, r.instantaneous, r.verdict, r.rank, r.path_ranks) == (1, 2, "singular", 5, [5])
     assert r.notes == [tree_note(1, 1), "1 second-order flex direction(s) found; 2 tried, none extends to a curve of "
                                         "assembled configurations"]
