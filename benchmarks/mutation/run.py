@@ -52,7 +52,7 @@ FINITE_TESTS = ["tests/test_finite.py", "tests/test_finite_verdicts.py", "tests/
                               "tests/test_finite_prestress.py", "tests/test_finite_model.py",
                               "tests/test_finite_decide.py", "tests/test_finite_decide_cone.py",
                               "tests/test_finite_decide_part.py", "tests/test_finite_decide_entry.py",
-                              "tests/test_finite_decide_search.py"]
+                              "tests/test_finite_decide_search.py", "tests/test_finite_sparse_kernels.py"]
                    if (ROOT / t).exists())]
 
 #: module (under mobilitylab/) -> its own unit tests
