@@ -203,3 +203,22 @@ def test_min_norm_lstsq_refactors_when_the_border_has_other_rows():
     got = min_norm_lstsq(J, Z, s)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-10)
     assert J._lu[0].shape == (2, 5)
+
+
+def test_factor_of_a_tree_pattern_has_no_fill():
+    # rows e_0 and (e_i, e_parent(i)) of a binary tree: J^T J has the tree's graph, and a minimum-degree
+    # order eliminates leaves first, so L + U hold exactly the entries of K plus the unit diagonal of L
+    rng = np.random.default_rng(8)
+    n = 12
+    Jd = np.zeros((n, n))
+    Jd[0, 0] = 1.0
+    for i in range(1, n):
+        Jd[i, i], Jd[i, (i - 1) // 2] = rng.uniform(1.0, 2.0, 2)
+    J = _jac(Jd)
+    lu = J.factor(np.zeros((0, n)))
+    nnz_K = n + 2 * (n - 1)
+    assert lu.L.nnz + lu.U.nnz == nnz_K + n
+    assert lu.nnz == nnz_K + n                  # and no padded (relaxed) supernodes
+    g = np.arange(1.0, n + 1)
+    np.testing.assert_allclose(J.normal_inverse(np.zeros((0, n)), g), np.linalg.solve(Jd.T @ Jd, g),
+                               rtol=1e-9, atol=0)
