@@ -13,6 +13,7 @@ exclude_patterns:
   - _ext
   - .ci
   - .git
+  - .pytest_cache
   - tests
   - benchmarks
   - mobilitylab
