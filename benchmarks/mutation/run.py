@@ -46,14 +46,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 
-FINITE_TESTS = ["tests/test_finite.py", "tests/test_finite_verdicts.py", "tests/test_finite_sparse.py",
-                *(t for t in ["tests/test_finite_numerics.py", "tests/test_finite_motion.py",
-                              "tests/test_finite_batch.py", "tests/test_finite_second_order.py",
-                              "tests/test_finite_prestress.py", "tests/test_finite_model.py",
-                              "tests/test_finite_decide.py", "tests/test_finite_decide_cone.py",
-                              "tests/test_finite_decide_part.py", "tests/test_finite_decide_entry.py",
-                              "tests/test_finite_decide_search.py", "tests/test_finite_sparse_kernels.py"]
-                   if (ROOT / t).exists())]
+#: the finite package's tests: every tests/test_finite*.py (the test writers add one file per module part)
+FINITE_TESTS = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "tests").glob("test_finite*.py"))
 
 #: module (under mobilitylab/) -> its own unit tests
 MODULES: dict[str, list[str]] = {
@@ -211,8 +205,11 @@ def run_module(module: str, work: Path, max_children: int, show: int = 40,
     (a run whose recording was interrupted), as they are, without the kept ones merged.
     """
     if collect:
-        return _record(module, work / module.replace("/", "_").removesuffix(".py"), show, {}, {}, [], False,
-                       _dt.datetime.now(_dt.timezone.utc), None, timeout_multiplier, collected=True)
+        stage = work / module.replace("/", "_").removesuffix(".py")
+        if not _meta_path(stage, module).exists():
+            raise SystemExit(f"no verdicts of {module} in {stage}")
+        return _record(module, stage, show, {}, {}, [], False, _dt.datetime.now(_dt.timezone.utc), None,
+                       timeout_multiplier, collected=True)
     stage = _stage(module, work, timeout_multiplier)
     saved, saved_hashes = ({}, {}) if fresh else restore_verdicts(stage, module)
     patterns = list(mutants or [])
@@ -250,8 +247,6 @@ def _record(module: str, stage: Path, show: int, saved: dict, saved_hashes: dict
             stopped: bool, started: _dt.datetime, exit_code: int | None, timeout_multiplier: float,
             collected: bool = False) -> dict:
     """Keep the verdicts of ``stage`` in ``verdicts/``, list its survivors, and return the score record."""
-    if not _meta_path(stage, module).exists():
-        raise SystemExit(f"no verdicts of {module} in {stage}")
     env = dict(os.environ, PYTHONPATH=str(stage), MOBILITYLAB_NO_LIVE="1")
     save_verdicts(stage, module)
     meta = json.loads(_meta_path(stage, module).read_text())
