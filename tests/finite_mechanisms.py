@@ -29,3 +29,45 @@ def osculating_trammel(theta: float = 0.25, lam: float = 0.05, length: float = 2
     if arm is not None:
         joints.append(Joint("R", ("link", "arm"), point=tuple(arm)))
     return Mechanism(joints, motion="planar")
+
+
+def two_bars(eps: float = 0.0, arm: bool = False) -> Mechanism:
+    """Two bars pinned end to end between the fixed points (0, 0) and (2, 0), the middle pin at (1, eps).
+
+    Straight (``eps = 0``): one flex, the middle pin moving across, with a definite second-order form (the bars
+    would have to stretch): shaky. ``arm`` adds a bar pinned to the frame alone at (4, 1), a joint on no loop.
+    """
+    joints = [Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, eps)),
+              Joint("R", ("bar2", "frame"), point=(2, 0))]
+    if arm:
+        joints.append(Joint("R", ("frame", "arm"), point=(4, 1)))
+    return Mechanism(joints, motion="planar")
+
+
+def three_bars() -> Mechanism:
+    """The straight two bars, and a third bar from their middle pin (1, 0) to the fixed point (3, 0)."""
+    return Mechanism([Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, 0)),
+                      Joint("R", ("bar2", "frame"), point=(2, 0)), Joint("R", ("bar2", "bar3"), point=(1, 0)),
+                      Joint("R", ("bar3", "frame"), point=(3, 0))], motion="planar")
+
+
+def change_point_fourbar() -> Mechanism:
+    """Ground 2, crank 1, coupler 2, rocker 1, folded flat along the x axis: two flexes, two branches cross."""
+    P = [(0, 0), (1, 0), (3, 0), (2, 0)]
+    names = ("frame", "crank", "coupler", "rocker")
+    return Mechanism([Joint("R", (names[i], names[(i + 1) % 4]), point=P[i]) for i in range(4)], motion="planar")
+
+
+def generic_fourbar(arm: bool = False) -> Mechanism:
+    """A four-bar in general position (mobile, constant rank); ``arm`` adds a bar pinned to the frame at (4, 1)."""
+    joints = [Joint("R", ("frame", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(0, 1)),
+              Joint("R", ("b", "c"), point=(2, 1.5)), Joint("R", ("c", "frame"), point=(3, 0))]
+    if arm:
+        joints.append(Joint("R", ("frame", "arm"), point=(4, 1)))
+    return Mechanism(joints, motion="planar")
+
+
+def dense_message(bodies: int, variables: int, equations: int, limit: str) -> str:
+    """The "unavailable" reason of a loop part above ``MAX_DENSE_ENTRIES`` on the dense path."""
+    return (f"the loop part of {bodies} bodies has {variables} joint variables and {equations} loop equations: its "
+            f"dense analysis would exceed {limit} numbers")

@@ -20,7 +20,7 @@ import types
 
 import numpy as np
 import pytest
-from finite_mechanisms import osculating_trammel
+from finite_mechanisms import change_point_fourbar, osculating_trammel, two_bars
 
 from mobilitylab.analysis.finite import DEFAULT_STEP, finite_mobility
 from mobilitylab.analysis.finite import _decide as decide
@@ -41,17 +41,6 @@ def circle_trammel(theta=0.3, length=2.0):
                       Joint("P", ("frame", "s2"), axis=(0, 1)), Joint("R", ("s2", "bar"), point=B),
                       Joint("R", ("bar", "rod"), point=C), Joint("R", ("rod", "frame"), point=(0.0, 0.0))],
                      motion="planar")
-
-
-def two_bars():
-    return Mechanism([Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, 0)),
-                      Joint("R", ("bar2", "frame"), point=(2, 0))], motion="planar")
-
-
-def change_point_fourbar():
-    P = [(0, 0), (1, 0), (3, 0), (2, 0)]
-    names = ("frame", "crank", "coupler", "rocker")
-    return Mechanism([Joint("R", (names[i], names[(i + 1) % 4]), point=P[i]) for i in range(4)], motion="planar")
 
 
 # --------------------------------------------------------------------------- _has_lines: the note of "unavailable"

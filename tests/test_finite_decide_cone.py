@@ -13,11 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from finite_mechanisms import osculating_trammel
+from finite_mechanisms import osculating_trammel, two_bars
 
 from mobilitylab.analysis.finite import MAX_CONE_DIRECTIONS, _second_order, finite_mobility
 from mobilitylab.analysis.finite._decide import FiniteResult, _Search
-from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms import tilings as T
 
 SLICE_KEYS = {"k", "found", "residual", "distance", "tangent_cone", "why"}
@@ -25,13 +24,6 @@ MISSED = "the random slices of dimension 1 missed; a branch was found along a se
          "and followed for {} steps"
 NONE_EXTENDS = "{} second-order flex direction(s) found; {} tried, none extends to a curve of assembled configurations"
 EMPTY = "no second-order flex found: the tangent cone is {0} to the search's tolerance"
-
-
-def two_bars():
-    """Two bars pinned end to end, stretched straight between the fixed points (0, 0) and (2, 0): one flex
-    (the middle pin moving across), a definite second-order form (the bars would have to stretch)."""
-    return Mechanism([Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, 0)),
-                      Joint("R", ("bar2", "frame"), point=(2, 0))], motion="planar")
 
 
 def cone_slices(r):

@@ -24,7 +24,7 @@ import re
 
 import numpy as np
 import pytest
-from finite_mechanisms import osculating_trammel
+from finite_mechanisms import dense_message, generic_fourbar, osculating_trammel, three_bars, two_bars
 
 from mobilitylab.analysis.finite import _decide as decide
 from mobilitylab.analysis.finite import finite_mobility
@@ -47,14 +47,6 @@ def tree_note(free, parts):
     return f"{free} freedom(s) of joints on no loop (a tree part) add to {parts} loop part(s) analysed one by one"
 
 
-def generic_fourbar(arm=False):
-    joints = [Joint("R", ("frame", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(0, 1)),
-              Joint("R", ("b", "c"), point=(2, 1.5)), Joint("R", ("c", "frame"), point=(3, 0))]
-    if arm:
-        joints.append(Joint("R", ("frame", "arm"), point=(4, 1)))
-    return Mechanism(joints, motion="planar")
-
-
 def rssr(*extra):
     return Mechanism([Joint("R", ("frame", "crank"), point=(0, 0, 0), axis=(0, 0, 1)),
                       Joint("S", ("crank", "rod"), point=(1, 0, 0)),
@@ -68,17 +60,6 @@ def four_r():
     names = ("c1", "c2", "c3", "c4")
     return [Joint("R", ("rocker", "c1"), point=(4, 0, 0), axis=(1, 0, 0)),
             *(Joint("R", (names[i], names[(i + 1) % 4]), point=P[i], axis=(0, 0, 1)) for i in range(4))]
-
-
-def two_bars(eps=0.0):
-    return Mechanism([Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, eps)),
-                      Joint("R", ("bar2", "frame"), point=(2, 0))], motion="planar")
-
-
-def three_bars():
-    return Mechanism([Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, 0)),
-                      Joint("R", ("bar2", "frame"), point=(2, 0)), Joint("R", ("bar2", "bar3"), point=(1, 0)),
-                      Joint("R", ("bar3", "frame"), point=(3, 0))], motion="planar")
 
 
 def spy_on(monkeypatch, name):
@@ -233,11 +214,6 @@ def test_an_unavailable_part_keeps_its_notes(monkeypatch):
     r = finite_mobility(generic_fourbar(arm=True))
     assert (r.mobility, r.verdict, r.instantaneous) == (None, "unavailable: too big", 2)
     assert r.notes == ["a note of the part"]
-
-
-def dense_message(bodies, variables, equations, limit):
-    return (f"the loop part of {bodies} bodies has {variables} joint variables and {equations} loop equations: its "
-            f"dense analysis would exceed {limit} numbers")
 
 
 @pytest.mark.parametrize("limit", [40, 20])

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from finite_mechanisms import change_point_fourbar, dense_message, generic_fourbar, three_bars, two_bars
 
 from mobilitylab.analysis.finite import _decide as decide
 from mobilitylab.analysis.finite import _second_order, finite_mobility
@@ -41,34 +42,6 @@ from mobilitylab.core.model import Joint, Mechanism
 
 PRESTRESS = "second order (prestress stable)"
 SLICING = "slicing and continuation"
-
-
-def three_bars():
-    return Mechanism([Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, 0)),
-                      Joint("R", ("bar2", "frame"), point=(2, 0)), Joint("R", ("bar2", "bar3"), point=(1, 0)),
-                      Joint("R", ("bar3", "frame"), point=(3, 0))], motion="planar")
-
-
-def two_bars(eps=0.0, arm=False):
-    """Two bars pinned end to end between (0, 0) and (2, 0), the middle pin at (1, eps); with ``arm`` also a bar
-    pinned to the frame alone (a joint on no loop: the two bars are then a loop part of a larger mechanism)."""
-    joints = [Joint("R", ("frame", "bar1"), point=(0, 0)), Joint("R", ("bar1", "bar2"), point=(1, eps)),
-              Joint("R", ("bar2", "frame"), point=(2, 0))]
-    if arm:
-        joints.append(Joint("R", ("frame", "arm"), point=(4, 1)))
-    return Mechanism(joints, motion="planar")
-
-
-def change_point_fourbar():
-    P = [(0, 0), (1, 0), (3, 0), (2, 0)]
-    names = ("frame", "crank", "coupler", "rocker")
-    return Mechanism([Joint("R", (names[i], names[(i + 1) % 4]), point=P[i]) for i in range(4)], motion="planar")
-
-
-def generic_fourbar():
-    return Mechanism([Joint("R", ("frame", "a"), point=(0, 0)), Joint("R", ("a", "b"), point=(0, 1)),
-                      Joint("R", ("b", "c"), point=(2, 1.5)), Joint("R", ("c", "frame"), point=(3, 0))],
-                     motion="planar")
 
 
 def trammel(theta=0.3, length=6.0):
@@ -80,11 +53,6 @@ def trammel(theta=0.3, length=6.0):
 def sparse_message(bodies, F, rows, limit):
     return (f"the loop part of {bodies} bodies has {F} first-order motions: its flexes and second-order forms on "
             f"{rows} rows would exceed {limit} numbers")
-
-
-def dense_message(bodies, variables, equations, limit):
-    return (f"the loop part of {bodies} bodies has {variables} joint variables and {equations} loop equations: its "
-            f"dense analysis would exceed {limit} numbers")
 
 
 def assert_unavailable(r, why, instantaneous):
