@@ -24,6 +24,7 @@ from mobilitylab.analysis.finite._sparse import SparseJacobian, SparseScaled, _p
 from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.linalg import sparse_norm_estimate
 from mobilitylab.core.model import Joint, Mechanism
+from mobilitylab.mechanisms.catalogue import build
 
 
 def _jac(Jd: np.ndarray, power: np.ndarray | None = None) -> SparseJacobian:
@@ -169,6 +170,20 @@ def test_the_first_smax_estimate_is_the_seeded_forty_step_one():
     est = _smax_estimate(J)
     assert est >= sparse_norm_estimate(sps.csr_matrix(Jd))
     assert 0.999 <= est <= 1.0
+
+
+def test_smax_estimate_is_reproducible_with_its_warm_vector():
+    Jd, _ = _spectrum([1.0, 0.97, 0.94, 0.5, 0.3, 0.1], seed=0, m=6)
+    J1, J2 = _jac(Jd), _jac(Jd)
+    assert _smax_estimate(J1) == _smax_estimate(J2)
+    np.testing.assert_array_equal(J1.owner._power, J2.owner._power)
+
+
+def test_a_jacobian_without_variables_has_rank_zero():
+    J = _jac(np.zeros((3, 0)))
+    assert _smax_estimate(J) == 0.0
+    rank, N, how = rank_null(J, np.zeros((0, 0)), 1e-9)
+    assert (rank, N.shape, how) == (0, (0, 0), "elimination")
 
 
 # ---------------------------------------------------------------- _pcg
@@ -347,3 +362,10 @@ def test_a_slice_with_as_many_directions_as_flexes_is_stepped_sparsely_at_any_si
     t = N[:, 0]
     dx, want, _ = _slice_step(sm, 0.05 * t, N[:, :1], t)
     np.testing.assert_allclose(dx, want, rtol=0, atol=1e-12)
+
+
+def test_the_six_rod_platform_in_a_linear_complex_is_shaky_with_the_books_finite_mobility_on_the_sparse_path():
+    # seed 1: a path through rank decisions whose bordered flexes take exactly two refinement steps
+    r = finite.finite_mobility(build("six-rod platform in a linear complex"), method="sparse", seed=1)
+    assert (r.mobility, r.verdict, r.instantaneous, r.rank) == (6, "shaky", 7, 29)    # Sect. 4.2.1: finite 6
+    assert r.path_ranks == [29, 30, 30, 30]
