@@ -91,16 +91,23 @@ def test_singular_when_a_branch_is_missing():
 
 
 def test_singular_when_the_rank_changes_nearby():
-    """With a coarse rtol the slices accept a 2-dimensional neighbourhood at the flat parallelogram
-    (f = F = 2), and only the rank change along the motion (4, then more) tells that it is singular."""
+    """The flat parallelogram with a third crank: F = 2 (the top translates or turns), but with the three
+    unit cranks at A, E, D = (0, 0), (1, 0), (2, 0) and the top's points B, F, C spaced 1 apart, the midpoint
+    F of BC is at distance 1 from E only when the crank angles at A and D are equal: the one branch is the
+    translation, f = 1, and the rank rises from 4 to 5 along it.  With a coarse rtol (residual tolerance
+    1e-2) slices of dimension 2 meet configurations within the tolerance (the top's turn is obstructed at
+    second order); the loop Jacobian there has one first-order motion, fewer than 2, and they are
+    rejected (they used to be accepted, f = 2 and singular by the rank change only)."""
     P = {"A": (0, 0), "B": (1, 0), "C": (3, 0), "D": (2, 0), "E": (1, 0), "F": (2, 0)}
     J = [("A", "frame", "left"), ("B", "left", "top"), ("C", "top", "right"), ("D", "right", "frame"),
          ("E", "frame", "middle"), ("F", "middle", "top")]
     m = planar([Joint("R", (a, b), name=k, point=P[k]) for k, a, b in J])
     r = finite_mobility(m, rtol=1e-3)
-    assert r.instantaneous == r.mobility == 2
+    assert (r.instantaneous, r.mobility) == (2, 1)
     assert r.path_ranks[0] == 4 and max(r.path_ranks) > 4
     assert r.verdict == "singular"
+    fewer = [s for s in r.slices if s["k"] == 2 and "fewer than the dimension 2" in (s.get("why") or "")]
+    assert fewer and not any(s["found"] for s in r.slices if s["k"] == 2)
 
 
 def test_verdict_rule_on_both_sides_of_each_condition():

@@ -89,7 +89,10 @@ rank (relative tolerance ``rtol``), ``F = n_x - r`` the instantaneous mobility.
    slice in the same direction at distance ``h / 2`` (``M^T x = b / 2``) must
    meet the assembled configurations too (within ``2 h``), and
    ``max(path_steps, 3)`` continuation steps of ``h`` from ``x``, starting away
-   from ``x = 0``, must all succeed and move away from it.  Otherwise the
+   from ``x = 0``, must all succeed and move away from it, and the Jacobian at
+   ``x`` must have at least ``k`` first-order motions (rank at most ``n_x - k``:
+   the tangent space of a ``k``-dimensional set of assembled configurations lies
+   in its null space).  Otherwise the
    slice is recorded as not found, with the reason in its ``"why"``.  The
    confirmation is needed because near-singular shaky configurations can leave
    an irremovable residual ``c h^p`` below ``10 rtol`` (the elliptic trammel
@@ -99,7 +102,15 @@ rank (relative tolerance ``rtol``), ``F = n_x - r`` the instantaneous mobility.
    has full rank) or creeps.  Requiring Gauss-Newton to converge
    quadratically to round-off instead was rejected: a real hit on a
    partly shaky mechanism (a four-bar next to collinear bars) lies on a
-   singular slice system and converges only linearly.
+   singular slice system and converges only linearly.  The rank condition
+   catches a hit next to a set of lower dimension whose obstruction is small
+   along the slice: on the six-rod platform in a linear complex (shaky, six
+   idle spins, ``F = 7``) the platform's obstruction is about ``0.008 t^2``
+   for a platform coordinate ``t``, and a point slice (``k = 7``) whose random
+   offset has ``|t| < 1.1e-3`` of its ``h = 0.02`` (the rest along the spins)
+   met configurations within ``10 rtol``, confirmed by the half slice and by a
+   continuation along the spins; there the rank is 30 (6 first-order motions),
+   29 at ``x = 0``.
    With ``k = F`` the mechanism is then followed for ``path_steps`` steps of
    length ``h`` (:func:`finite_motion`), and the rank is recorded at every
    configuration found.

@@ -139,14 +139,22 @@ def _confirm_hit(sm: _Scaled, x: np.ndarray, M: np.ndarray, b: np.ndarray, h: fl
     ``x``, starting away from ``x = 0``, must all succeed and move away from it.  A residual that
     Gauss-Newton cannot remove but that is below ``RESIDUAL_FACTOR * rtol`` at ``h`` (an obstruction
     ``c h^p`` with a small ``c``) grows along the continuation, and the continuation stops or creeps.
+    And the loop Jacobian at ``x`` must have at least ``k = M.shape[1]`` first-order motions (the
+    dimension tested): the tangent space of a ``k``-dimensional set of assembled configurations lies in
+    its null space.  A hit near a set of lower dimension, whose residual is below the tolerance only
+    because the obstruction is small on the slice (a small ``c``, or an offset from that set that is a
+    small part of ``h``), has the larger rank of the configurations just off that set.
     """
     ok, xh, _, _ = _correct(sm, M @ (b / 2), M, b / 2, tol, radius=2 * h)
     if not (ok and float(np.linalg.norm(xh)) <= 2 * h):
         return f"no assembled configuration on the same slice direction at distance {h / 2:g}"
     dist = float(np.linalg.norm(x))
-    xs, _, _, stopped = _continue(sm, x, x / dist, steps, h, rtol, tol)
+    xs, ranks, _, stopped = _continue(sm, x, x / dist, steps, h, rtol, tol)
     if stopped is not None:
         return f"the continuation from it stopped: {stopped}"
+    if x.size - ranks[0] < M.shape[1]:
+        return (f"the loop Jacobian at it has {x.size - ranks[0]} first-order motion(s), fewer than the "
+                f"dimension {M.shape[1]} tested")
     if np.linalg.norm(xs[-1]) < dist + steps * h / 2:
         return "the continuation from it does not move away from the configuration"
     return None

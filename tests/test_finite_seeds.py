@@ -1,0 +1,73 @@
+"""The finite verdict of the six-rod platform in a linear complex (Wittenburg, Kinematics, Sect. 4.2.1, last
+paragraph: shaky, F = 7 with the six idle spins of the rods, finite 6) for several seeds, and the rule of
+``_confirm_hit`` that fixed it: a slice hit of dimension ``k`` needs ``k`` first-order motions there.
+
+Along the platform's flex the obstruction is small (a scaled residual of about ``0.008 t^2`` for a platform
+coordinate ``t``), so a point slice (``k = F = 7``) at distance ``h = 0.02`` whose platform part is below
+about ``1.1e-3`` meets configurations within ``10 rtol``: the rods spun, the platform moved by ``t``.  That
+happened for the seeds 2, 11, 12, 13 and 15 of 0-19 (seed 2: ``t = 1.9e-6``); the half slice and the
+continuation (along the spins) confirmed it and the answer was 7, "singular" (the rank 30 there, 29 at
+``x = 0``).  The loop Jacobian at such a hit has 6 first-order motions, fewer than 7: rejected."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from mobilitylab.analysis.finite import finite_mobility
+from mobilitylab.analysis.finite._numerics import _Scaled
+from mobilitylab.analysis.finite._second_order import _confirm_hit
+from mobilitylab.mechanisms.catalogue import build
+
+SIX = "six-rod platform in a linear complex"
+
+
+@pytest.fixture(scope="module")
+def six_rod():
+    return build(SIX)
+
+
+@pytest.mark.parametrize("seed, method", [(2, "dense"), (12, "dense"), (2, "sparse")])
+def test_six_rod_platform_in_a_linear_complex_is_shaky_for_seeds_whose_point_slice_met_the_spun_rods(
+        six_rod, seed, method):
+    r = finite_mobility(six_rod, seed=seed, method=method)
+    assert (r.instantaneous, r.idle, r.rank) == (7, 6, 29)
+    assert (r.mobility, r.mobility_without_idle, r.verdict) == (6, 0, "shaky")
+    sevens = [s for s in r.slices if s["k"] == 7]
+    assert sevens and not any(s["found"] for s in sevens)
+    assert any("6 first-order motion(s), fewer than the dimension 7" in (s.get("why") or "") for s in sevens)
+
+
+class _Rows(_Scaled):
+    """Two variables; ``rows(x)`` gives the residual and the Jacobian (the dense path's linear algebra)."""
+
+    def __init__(self, rows):
+        self.rows, self.vs = rows, np.ones(2)
+        self.model = SimpleNamespace(nvars=2)
+
+    def eval(self, x):
+        r, J = self.rows(np.asarray(x, float))
+        return np.array(r, float), np.array(J, float)
+
+
+H, RTOL, TOL = 0.05, 1e-9, 1e-8
+
+
+def test_confirm_hit_rejects_a_point_slice_next_to_a_line_with_a_small_obstruction():
+    """Residual 1e-3 x1^2: assembled on the line x1 = 0 only (dimension 1).  The point slice x = (0.05,
+    0.002) (k = 2) has the residual 4e-9 < 1e-8, so does the half slice, and the continuation runs along the
+    line; but the Jacobian (0, 4e-6) has rank 1: one first-order motion, fewer than 2."""
+    sm = _Rows(lambda x: ([1e-3 * x[1] ** 2], [[0.0, 2e-3 * x[1]]]))
+    hit = np.array([H, 0.002])
+    why = _confirm_hit(sm, hit, np.eye(2), hit, H, RTOL, TOL, 3)
+    assert why == "the loop Jacobian at it has 1 first-order motion(s), fewer than the dimension 2 tested"
+
+
+def test_confirm_hit_accepts_a_point_slice_where_every_direction_is_a_motion():
+    """Residual identically 0 (every configuration assembled, dimension 2): Jacobian rank 0, two
+    first-order motions for k = 2: confirmed."""
+    sm = _Rows(lambda x: ([0.0], [[0.0, 0.0]]))
+    hit = np.array([H, 0.002])
+    assert _confirm_hit(sm, hit, np.eye(2), hit, H, RTOL, TOL, 3) is None
