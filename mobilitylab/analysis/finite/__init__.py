@@ -110,7 +110,13 @@ rank (relative tolerance ``rtol``), ``F = n_x - r`` the instantaneous mobility.
    offset has ``|t| < 1.1e-3`` of its ``h = 0.02`` (the rest along the spins)
    met configurations within ``10 rtol``, confirmed by the half slice and by a
    continuation along the spins; there the rank is 30 (6 first-order motions),
-   29 at ``x = 0``.
+   29 at ``x = 0``.  Slices that do not converge can also make the count too
+   small, and nothing here corrects that: on the same mechanism the sparse
+   path with ``seed=13`` answers 5, one fewer than its six idle spins (which
+   are finite motions), because its three ``k = 6`` slices do not converge
+   (dense, and every other seed from 0 to 59 on both paths: 6).  A finite
+   mobility below :attr:`FiniteResult.idle` is a failure of the slices, not a
+   result; run it again with another ``seed`` (known limitation, 2026-12-23).
    With ``k = F`` the mechanism is then followed for ``path_steps`` steps of
    length ``h`` (:func:`finite_motion`), and the rank is recorded at every
    configuration found.
