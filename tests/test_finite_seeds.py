@@ -71,3 +71,15 @@ def test_confirm_hit_accepts_a_point_slice_where_every_direction_is_a_motion():
     sm = _Rows(lambda x: ([0.0], [[0.0, 0.0]]))
     hit = np.array([H, 0.002])
     assert _confirm_hit(sm, hit, np.eye(2), hit, H, RTOL, TOL, 3) is None
+
+
+def test_confirm_hit_takes_the_rank_at_the_hit_not_along_the_continuation():
+    """Residual x1 (x2 - 0.1): assembled on the lines x1 = 0 and x2 = 0.1 (dimension 1), which cross at
+    (0, 0.1).  The point slice x = (0, 0.05) (k = 2) lies on the line x1 = 0, with the Jacobian
+    (x2 - 0.1, x1) = (-0.05, 0): rank 1, one first-order motion, fewer than 2.  The continuation along the
+    line reaches the crossing, where the Jacobian vanishes (two first-order motions): the rank that decides
+    is the hit's own."""
+    sm = _Rows(lambda x: ([x[0] * (x[1] - 0.1)], [[x[1] - 0.1, x[0]]]))
+    hit = np.array([0.0, H])
+    why = _confirm_hit(sm, hit, np.eye(2), hit, H, RTOL, TOL, 3)
+    assert why == "the loop Jacobian at it has 1 first-order motion(s), fewer than the dimension 2 tested"
