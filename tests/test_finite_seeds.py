@@ -40,6 +40,21 @@ def test_six_rod_platform_in_a_linear_complex_is_shaky_for_seeds_whose_point_sli
     assert any("6 first-order motion(s), fewer than the dimension 7" in (s.get("why") or "") for s in sevens)
 
 
+def test_a_count_below_the_idle_freedoms_says_that_the_slices_failed(six_rod):
+    """Sparse path, seed 13: the three k = 6 slices do not converge and the search answers 5, one fewer than
+    the six idle spins (finite motions): a known failure of the slices, which the result must say.  With the
+    seed 0 the count is 6, the idle freedoms, and there is no such note."""
+    r = finite_mobility(six_rod, seed=13, method="sparse")
+    assert (r.mobility, r.idle, r.verdict) == (5, 6, "shaky")
+    assert not any(s["found"] for s in r.slices if s["k"] == 6)
+    assert ("finite mobility 5 is below the 6 idle freedom(s), which are finite motions: no slice of dimension 6 "
+            "met a confirmed configuration, a failure of the slices, not a result (run again with another seed)"
+            in r.notes)
+    r0 = finite_mobility(six_rod, seed=0, method="sparse")
+    assert (r0.mobility, r0.idle) == (6, 6)
+    assert not any("idle freedom" in n for n in r0.notes)
+
+
 class _Rows(_Scaled):
     """Two variables; ``rows(x)`` gives the residual and the Jacobian (the dense path's linear algebra)."""
 

@@ -486,6 +486,10 @@ class _Search:
             if stopped:
                 out.notes.append(f"continuation stopped after {len(xs) - 1} steps: {stopped}")
         out.mobility, out.path_ranks = finite, ranks
+        if finite < idle:
+            out.notes.append(f"finite mobility {finite} is below the {idle} idle freedom(s), which are finite "
+                             f"motions: no slice of dimension {finite + 1} met a confirmed configuration, a failure "
+                             f"of the slices, not a result (run again with another seed)")
         out.verdict = _verdict(finite, self.F, ranks, self.r0, idle)
         if finite == 0:
             what = ("second-order rigidity: the tangent-cone search found no second-order flex" if self.cone_empty else
