@@ -1,11 +1,15 @@
-"""Small mechanisms shared by the tests of ``analysis/finite`` that the catalogue does not hold."""
+"""Small mechanisms (and hand-built sparse Jacobians) shared by the tests of ``analysis/finite`` that the catalogue
+does not hold."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from types import SimpleNamespace
 
 import numpy as np
+import scipy.sparse as sps
 
+from mobilitylab.analysis.finite._sparse import SparseJacobian
 from mobilitylab.core.model import Joint, Mechanism
 
 
@@ -71,3 +75,15 @@ def dense_message(bodies: int, variables: int, equations: int, limit: str) -> st
     """The "unavailable" reason of a loop part above ``MAX_DENSE_ENTRIES`` on the dense path."""
     return (f"the loop part of {bodies} bodies has {variables} joint variables and {equations} loop equations: its "
             f"dense analysis would exceed {limit} numbers")
+
+
+def hand_jacobian(Jd: np.ndarray, owner: SimpleNamespace | None = None, *,
+                  power: np.ndarray | None = None) -> SparseJacobian:
+    """A :class:`~mobilitylab.analysis.finite._sparse.SparseJacobian` of the matrix ``Jd`` with no body velocities
+    (``nxi = 0``): the incidence form is ``J`` itself (no tree rows) and the weighted normal matrix ``J^T J``, so
+    every kernel result has a dense reference.  ``owner`` holds the factorisation orders and the warm vector of the
+    ``s_max`` estimate (a fresh one, with ``power`` as that vector, by default)."""
+    Jm = sps.csr_matrix(np.asarray(Jd, dtype=float))
+    n = Jm.shape[1]
+    owner = owner if owner is not None else SimpleNamespace(_perm={}, _power=power)
+    return SparseJacobian(lambda: (Jm, sps.csr_matrix((0, n)), Jm), Jm.shape, 0, owner)

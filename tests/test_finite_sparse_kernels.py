@@ -11,21 +11,13 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-import scipy.sparse as sps
+from finite_mechanisms import hand_jacobian
 
 from mobilitylab.analysis.finite._sparse import (
-    SparseJacobian,
     _Permuted,
     min_norm_lstsq,
     smallest_singular_estimate,
 )
-
-
-def _jac(Jd: np.ndarray, owner: SimpleNamespace | None = None) -> SparseJacobian:
-    Jm = sps.csr_matrix(np.asarray(Jd, dtype=float))
-    n = Jm.shape[1]
-    owner = owner if owner is not None else SimpleNamespace(_perm={}, _power=None)
-    return SparseJacobian(lambda: (Jm, sps.csr_matrix((0, n)), Jm), Jm.shape, 0, owner)
 
 
 def _sample(seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -43,7 +35,7 @@ def _normal_solve(Jd: np.ndarray, Mt: np.ndarray, g: np.ndarray) -> np.ndarray:
 
 def test_factor_is_cached_for_the_same_border_and_renewed_for_another():
     Jd, Mt = _sample(1)
-    J = _jac(Jd)
+    J = hand_jacobian(Jd)
     lu = J.factor(Mt)
     assert J.factor(Mt) is lu
     Mt2 = Mt[::-1] * 0.5                      # another border of as many rows
@@ -56,7 +48,7 @@ def test_factor_is_cached_for_the_same_border_and_renewed_for_another():
 
 def test_factor_without_border_is_the_normal_matrix():
     Jd, _ = _sample(2)
-    J = _jac(Jd)
+    J = hand_jacobian(Jd)
     Mt = np.zeros((0, 4))
     lu = J.factor(Mt)
     assert lu.shape == (4, 4)
@@ -66,7 +58,7 @@ def test_factor_without_border_is_the_normal_matrix():
 
 def test_lstsq_matches_dense_lstsq_of_the_stacked_system():
     Jd, Mt = _sample(3)
-    J = _jac(Jd)
+    J = hand_jacobian(Jd)
     a = np.array([1.0, 0.0, -1.0, 2.0, 0.5])
     c = np.array([0.25, -0.75])
     want = np.linalg.lstsq(np.vstack([Jd, Mt]), np.concatenate([a, c]), rcond=None)[0]
@@ -76,14 +68,14 @@ def test_lstsq_matches_dense_lstsq_of_the_stacked_system():
 def test_factor_ordering_is_symmetric_and_stored_per_pattern():
     Jd, Mt = _sample(4)
     owner = SimpleNamespace(_perm={}, _power=None)
-    J = _jac(Jd, owner)
+    J = hand_jacobian(Jd, owner)
     J.factor(Mt)
     assert list(owner._perm) == [(6, 24)]      # K is 6 x 6: 16 entries of J^T J, 2 x 8 of the border, 2 of -I
     ir, ic = owner._perm[(6, 24)]
     assert sorted(ir) == list(range(6))
     np.testing.assert_array_equal(ir, ic)      # diagonal pivots in the minimum-degree order: K[ir][:, ir]
     # the same pattern with other values reuses the stored ordering, refactored in natural order
-    J2 = _jac(2.0 * Jd, owner)
+    J2 = hand_jacobian(2.0 * Jd, owner)
     lu2 = J2.factor(Mt)
     assert isinstance(lu2, _Permuted)
     assert lu2.ir is ir and lu2.ic is ic
@@ -100,7 +92,7 @@ def test_permuted_factor_uses_its_row_and_column_orders():
     ir, ic = rng.permutation(6), rng.permutation(6)
     assert not np.array_equal(ir, ic)
     owner._perm[(6, 24)] = (ir, ic)            # a stored (unsymmetric) ordering for the pattern
-    J = _jac(Jd, owner)
+    J = hand_jacobian(Jd, owner)
     g = np.array([-1.0, 0.5, 2.0, 1.0])
     np.testing.assert_allclose(J.normal_inverse(Mt, g), _normal_solve(Jd, Mt, g), rtol=1e-9, atol=0)
 
@@ -115,13 +107,13 @@ def test_smallest_singular_estimate_is_from_above_and_close():
     Zt = np.array([[0.5, 0.0, 0.0]])
     s = _svd_min(np.vstack([Jd, Zt]))
     assert s == pytest.approx(np.sqrt(0.5), rel=1e-12)
-    est = smallest_singular_estimate(_jac(Jd), Zt, seed=3)
+    est = smallest_singular_estimate(hand_jacobian(Jd), Zt, seed=3)
     assert s * (1 - 1e-12) <= est <= s * (1 + 1e-3)
 
 
 def test_smallest_singular_estimate_without_border():
     Jd = np.array([[0.5, 0.0], [0.0, 3.0], [0.0, 0.0]])
-    est = smallest_singular_estimate(_jac(Jd), np.zeros((0, 2)), seed=0)
+    est = smallest_singular_estimate(hand_jacobian(Jd), np.zeros((0, 2)), seed=0)
     assert 0.5 * (1 - 1e-12) <= est <= 0.5 * (1 + 1e-3)
 
 
@@ -131,7 +123,7 @@ def test_smallest_singular_estimate_finds_a_vector_orthogonal_to_the_constant_st
     Jd = np.diag([3.0, 0.2]) @ Q.T
     s = _svd_min(Jd)
     assert s == pytest.approx(0.2, rel=1e-12)
-    est = smallest_singular_estimate(_jac(Jd), np.zeros((0, 2)), seed=0)
+    est = smallest_singular_estimate(hand_jacobian(Jd), np.zeros((0, 2)), seed=0)
     assert s * (1 - 1e-12) <= est <= s * (1 + 1e-3)
 
 
@@ -140,20 +132,20 @@ def test_smallest_singular_estimate_is_reproducible_for_a_seed():
     rng = np.random.default_rng(11)
     Jd = np.diag([1.0, 1.05, 1.1, 1.15, 1.2, 1.25]) @ np.linalg.qr(rng.standard_normal((6, 6)))[0]
     Zt = np.zeros((0, 6))
-    e1 = smallest_singular_estimate(_jac(Jd), Zt, seed=2)
-    e2 = smallest_singular_estimate(_jac(Jd), Zt, seed=2)
+    e1 = smallest_singular_estimate(hand_jacobian(Jd), Zt, seed=2)
+    e2 = smallest_singular_estimate(hand_jacobian(Jd), Zt, seed=2)
     assert 1.0 <= e1 <= 1.25
     assert e1 == e2
 
 
 def test_smallest_singular_estimate_of_the_identity_is_one():
     # every iterate has norm exactly 1: no early exit
-    assert smallest_singular_estimate(_jac(np.eye(1)), np.zeros((0, 1))) == pytest.approx(1.0, rel=1e-14)
+    assert smallest_singular_estimate(hand_jacobian(np.eye(1)), np.zeros((0, 1))) == pytest.approx(1.0, rel=1e-14)
 
 
 def test_smallest_singular_estimate_is_zero_when_the_inverse_overflows():
     # J^T J = 1e-320 (subnormal): its inverse is inf, the system is numerically singular
-    est = smallest_singular_estimate(_jac(np.array([[1e-160]])), np.zeros((0, 1)))
+    est = smallest_singular_estimate(hand_jacobian(np.array([[1e-160]])), np.zeros((0, 1)))
     assert est == 0.0
 
 
@@ -174,7 +166,7 @@ def test_min_norm_lstsq_on_a_fresh_jacobian_matches_dense_lstsq():
     Jd, Z = _rank_deficient()
     s = np.array([1.0, -1.0, 2.0, 0.5])
     want = np.linalg.lstsq(Jd, s, rcond=None)[0]
-    J = _jac(Jd)
+    J = hand_jacobian(Jd)
     got = min_norm_lstsq(J, Z, s)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-10)
     assert np.abs(Z.T @ got).max() < 1e-10
@@ -185,7 +177,7 @@ def test_min_norm_lstsq_reuses_a_factorisation_with_as_many_border_rows():
     Jd, Z = _rank_deficient()
     s = np.array([0.0, 2.0, 1.0, -1.0])
     want = np.linalg.lstsq(Jd, s, rcond=None)[0]
-    J = _jac(Jd)
+    J = hand_jacobian(Jd)
     B = np.array([[1.0, 0.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 1.0, 0.0]])   # 2 rows, as Z^T
     lu = J.factor(B)
     got = min_norm_lstsq(J, Z, s)
@@ -197,7 +189,7 @@ def test_min_norm_lstsq_refactors_when_the_border_has_other_rows():
     Jd, Z = _rank_deficient()
     s = np.array([1.0, 1.0, 1.0, 1.0])
     want = np.linalg.lstsq(Jd, s, rcond=None)[0]
-    J = _jac(Jd)
+    J = hand_jacobian(Jd)
     B = np.array([[1.0, 0.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 1.0, 0.0], [0.0, 0.0, 1.0, 0.0, 0.0]])  # 3 rows
     J.factor(B)
     got = min_norm_lstsq(J, Z, s)
@@ -214,7 +206,7 @@ def test_factor_of_a_tree_pattern_has_no_fill():
     Jd[0, 0] = 1.0
     for i in range(1, n):
         Jd[i, i], Jd[i, (i - 1) // 2] = rng.uniform(1.0, 2.0, 2)
-    J = _jac(Jd)
+    J = hand_jacobian(Jd)
     lu = J.factor(np.zeros((0, n)))
     nnz_K = n + 2 * (n - 1)
     assert lu.L.nnz + lu.U.nnz == nnz_K + n

@@ -10,12 +10,11 @@ numpy's dense ``lstsq`` on ``J.J.toarray()`` and finite differences.
 from __future__ import annotations
 
 import re
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import scipy.sparse as sps
-from finite_mechanisms import change_point_fourbar, generic_fourbar
+from finite_mechanisms import change_point_fourbar, generic_fourbar, hand_jacobian
 
 import mobilitylab.analysis.finite as finite
 from mobilitylab.analysis.finite import LoopModel
@@ -25,14 +24,6 @@ from mobilitylab.core.errors import MechanismError
 from mobilitylab.core.linalg import sparse_norm_estimate
 from mobilitylab.core.model import Joint, Mechanism
 from mobilitylab.mechanisms.catalogue import build
-
-
-def _jac(Jd: np.ndarray, power: np.ndarray | None = None) -> SparseJacobian:
-    """``J`` with no body velocities (``nxi = 0``): the incidence form is ``J`` itself, the normal matrix ``J^T J``."""
-    Jm = sps.csr_matrix(np.asarray(Jd, dtype=float))
-    n = Jm.shape[1]
-    owner = SimpleNamespace(_perm={}, _power=power)
-    return SparseJacobian(lambda: (Jm, sps.csr_matrix((0, n)), Jm), Jm.shape, 0, owner)
 
 
 def _spectrum(s: list[float], seed: int, m: int = 5, columns: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -71,17 +62,17 @@ def test_rank_near_the_cut_off_matches_the_svd_at_any_scale(scale, side, want):
     rng = np.random.default_rng(2)
     # the right guess (the smallest direction, if it is below the cut-off): the two bordered tests decide
     hint = V[:, want:]
-    rank, N, how = rank_null(_jac(Jd), hint, rtol)
+    rank, N, how = rank_null(hand_jacobian(Jd), hint, rtol)
     assert (rank, how) == (want, "bordered")
     assert N.shape == (4, 4 - want)
     _check_null(Jd, N, cut)
     # no flex guessed
-    rank, N, how = rank_null(_jac(Jd), np.zeros((4, 0)), rtol)
+    rank, N, how = rank_null(hand_jacobian(Jd), np.zeros((4, 0)), rtol)
     assert (rank, how) == (want, "bordered" if want == 4 else "elimination")
     _check_null(Jd, N, cut)
     # one flex too many: the elimination decides, with the same rtol
     hint = np.linalg.qr(rng.standard_normal((4, 5 - want)))[0]
-    rank, N, how = rank_null(_jac(Jd), hint, rtol)
+    rank, N, how = rank_null(hand_jacobian(Jd), hint, rtol)
     assert (rank, how) == (want, "elimination")
     assert N.shape == (4, 4 - want)
     _check_null(Jd, N, cut)
@@ -94,7 +85,7 @@ def test_the_bordered_test_bounds_the_spectral_norm_of_J_Z_not_its_frobenius_nor
     Jd, V = _spectrum([2.0, 1.5, c, c], seed=3)
     assert _svd_rank(Jd, rtol) == 2
     R = np.array([[0.6, -0.8], [0.8, 0.6]])          # any frame of the two small directions
-    rank, N, how = rank_null(_jac(Jd), V[:, 2:] @ R, rtol)
+    rank, N, how = rank_null(hand_jacobian(Jd), V[:, 2:] @ R, rtol)
     assert (rank, how) == (2, "bordered")
     assert np.linalg.norm(Jd @ N, 2) == pytest.approx(c, rel=1e-6)
     assert np.linalg.norm(Jd @ N) > rtol * 2.0
@@ -104,22 +95,22 @@ def test_a_flex_exactly_at_the_cut_off_counts_as_a_flex():
     # J = diag(1, 1/2), rtol = 1/2: s_2 = rtol * s_max exactly, which the dense rule (s > tol) does not count
     Jd = np.diag([1.0, 0.5])
     assert _svd_rank(Jd, 0.5) == 1
-    rank, N, how = rank_null(_jac(Jd), np.array([[0.0], [1.0]]), 0.5)
+    rank, N, how = rank_null(hand_jacobian(Jd), np.array([[0.0], [1.0]]), 0.5)
     assert (rank, how) == (1, "bordered")            # |J Z| = 1/2 <= tol = 1/2
     np.testing.assert_allclose(np.abs(N[:, 0]), [0.0, 1.0], rtol=0, atol=1e-15)
     # just above the cut-off it is rank 2, decided with no flex
     assert _svd_rank(Jd, 0.49) == 2
-    assert rank_null(_jac(Jd), np.zeros((2, 0)), 0.49)[::2] == (2, "bordered")
+    assert rank_null(hand_jacobian(Jd), np.zeros((2, 0)), 0.49)[::2] == (2, "bordered")
 
 
 def test_a_smallest_singular_value_exactly_at_the_cut_off_is_not_above_it():
     # J = (3, 4)^T: s = 5 = s_max; at rtol = 1 the cut-off is 5 and nothing exceeds it, the rank is 0
     Jd = np.array([[3.0], [4.0]])
     assert _svd_rank(Jd, 1.0) == 0
-    rank, N, how = rank_null(_jac(Jd), np.zeros((1, 0)), 1.0)
+    rank, N, how = rank_null(hand_jacobian(Jd), np.zeros((1, 0)), 1.0)
     assert (rank, how) == (0, "elimination")          # the estimate 5 is not > 5
     np.testing.assert_allclose(np.abs(N), [[1.0]], rtol=0, atol=0)
-    assert rank_null(_jac(Jd), np.zeros((1, 0)), 0.99)[::2] == (1, "bordered")
+    assert rank_null(hand_jacobian(Jd), np.zeros((1, 0)), 0.99)[::2] == (1, "bordered")
 
 
 def test_rank_null_passes_its_seed_to_the_smallest_singular_estimate(monkeypatch):
@@ -132,7 +123,7 @@ def test_rank_null_passes_its_seed_to_the_smallest_singular_estimate(monkeypatch
 
     monkeypatch.setattr(sp, "smallest_singular_estimate", spy)
     Jd, V = _spectrum([2.0, 1.0, 0.5, 0.0], seed=4)
-    assert rank_null(_jac(Jd), V[:, 3:], 1e-9, seed=5)[::2] == (3, "bordered")
+    assert rank_null(hand_jacobian(Jd), V[:, 3:], 1e-9, seed=5)[::2] == (3, "bordered")
     assert seeds == [5]
 
 
@@ -142,7 +133,7 @@ ROW = np.array([[1.0, 1.0], [0.0, 0.0]])    # s_max = sqrt 2 along (1, 1); colum
 
 
 def test_smax_estimate_starts_from_the_previous_dominant_vector():
-    J = _jac(ROW, power=np.array([1.0, 1.0]) / np.sqrt(2.0))
+    J = hand_jacobian(ROW, power=np.array([1.0, 1.0]) / np.sqrt(2.0))
     assert _smax_estimate(J) == pytest.approx(np.sqrt(2.0), rel=1e-15)
     v = J.owner._power                                # the last power iterate is kept for the next estimate
     assert v.shape == (2,)
@@ -151,22 +142,22 @@ def test_smax_estimate_starts_from_the_previous_dominant_vector():
 
 def test_smax_estimate_from_a_null_vector_falls_back_to_the_largest_column_norm():
     # the warm power step vanishes (J v = 0): no seeded estimate is redone, the bound is the column norm 1
-    J = _jac(ROW, power=np.array([1.0, -1.0]) / np.sqrt(2.0))
+    J = hand_jacobian(ROW, power=np.array([1.0, -1.0]) / np.sqrt(2.0))
     assert _smax_estimate(J) == 1.0
     # without a warm vector (or with one of another length) the seeded estimate finds sqrt 2
-    assert _smax_estimate(_jac(ROW)) == pytest.approx(np.sqrt(2.0), rel=1e-15)
-    assert _smax_estimate(_jac(ROW, power=np.ones(3))) == pytest.approx(np.sqrt(2.0), rel=1e-15)
+    assert _smax_estimate(hand_jacobian(ROW)) == pytest.approx(np.sqrt(2.0), rel=1e-15)
+    assert _smax_estimate(hand_jacobian(ROW, power=np.ones(3))) == pytest.approx(np.sqrt(2.0), rel=1e-15)
 
 
 def test_smax_estimate_of_a_small_matrix_is_not_lifted_to_one():
-    assert _smax_estimate(_jac(np.diag([0.5, 0.25]))) == 0.5
-    assert _smax_estimate(_jac(np.diag([0.5, 0.25]), power=np.array([0.0, 1.0]))) == 0.5   # column norm
+    assert _smax_estimate(hand_jacobian(np.diag([0.5, 0.25]))) == 0.5
+    assert _smax_estimate(hand_jacobian(np.diag([0.5, 0.25]), power=np.array([0.0, 1.0]))) == 0.5   # column norm
 
 
 def test_the_first_smax_estimate_is_the_seeded_forty_step_one():
     # close top singular values: eight power steps reach 0.988, the seeded estimate 0.9996
     Jd, _ = _spectrum([1.0, 0.97, 0.94, 0.5, 0.3, 0.1], seed=0, m=6)
-    J = _jac(Jd)
+    J = hand_jacobian(Jd)
     est = _smax_estimate(J)
     assert est >= sparse_norm_estimate(sps.csr_matrix(Jd))
     assert 0.999 <= est <= 1.0
@@ -174,13 +165,13 @@ def test_the_first_smax_estimate_is_the_seeded_forty_step_one():
 
 def test_smax_estimate_is_reproducible_with_its_warm_vector():
     Jd, _ = _spectrum([1.0, 0.97, 0.94, 0.5, 0.3, 0.1], seed=0, m=6)
-    J1, J2 = _jac(Jd), _jac(Jd)
+    J1, J2 = hand_jacobian(Jd), hand_jacobian(Jd)
     assert _smax_estimate(J1) == _smax_estimate(J2)
     np.testing.assert_array_equal(J1.owner._power, J2.owner._power)
 
 
 def test_a_jacobian_without_variables_has_rank_zero():
-    J = _jac(np.zeros((3, 0)))
+    J = hand_jacobian(np.zeros((3, 0)))
     assert _smax_estimate(J) == 0.0
     rank, N, how = rank_null(J, np.zeros((0, 0)), 1e-9)
     assert (rank, N.shape, how) == (0, (0, 0), "elimination")
