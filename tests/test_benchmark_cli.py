@@ -111,3 +111,24 @@ def test_collect_records_the_verdicts_an_interrupted_run_left_without_running_mu
     assert prefix + "2: survived" in listed and prefix + "1:" not in listed
     with pytest.raises(SystemExit, match="no verdicts of core/io.py"):
         run.run_module("core/io.py", tmp_path / "work", 1, collect=True)
+
+
+def test_a_rerun_keeps_the_hand_written_fields_only_while_the_survivors_are_the_same():
+    run = _mutation_runner()
+    same = run.survivors_digest(["m.x_f__mutmut_2", "m.x_f__mutmut_1"])
+    other = run.survivors_digest(["m.x_f__mutmut_1"])
+    assert same == run.survivors_digest(["m.x_f__mutmut_1", "m.x_f__mutmut_2"]) and same != other
+    previous = {"module": "mobilitylab/core/checks.py", "survived": 2, "survivors_digest": same, "equivalent": 2,
+                "left": 0, "note": "examined", "runs": [{"date": "2026-12-22", "mutants_run": 81}]}
+
+    def new(digest, merged=True):
+        return {"module": "mobilitylab/core/checks.py", "date": "2026-12-23", "survived": 2, "survivors_digest": digest,
+                "this_run": {"mutants_run": 5, "merged_with_earlier_runs": merged}}
+
+    kept = run.merge_record(previous, new(same))
+    assert (kept["equivalent"], kept["left"], kept["note"]) == (2, 0, "examined")
+    assert [x["date"] for x in kept["runs"]] == ["2026-12-22", "2026-12-23"] and "this_run" not in kept
+    dropped = run.merge_record(previous, new(other))          # as many survivors, but other ones
+    assert not {"equivalent", "left", "note"} & dropped.keys() and len(dropped["runs"]) == 2
+    fresh = run.merge_record(previous, new(same, merged=False))   # --fresh: the earlier runs are not merged
+    assert not {"equivalent", "left", "note"} & fresh.keys() and [x["date"] for x in fresh["runs"]] == ["2026-12-23"]

@@ -276,6 +276,7 @@ def _record(module: str, stage: Path, show: int, saved: dict, saved_hashes: dict
     not_checked = counts.get("not checked", 0)
     return {"module": f"mobilitylab/{module}", "tests": MODULES[module], "date": started.date().isoformat(),
             "mutants": len(status), "killed": killed, "survived": counts.get("survived", 0),
+            "survivors_digest": survivors_digest(survivors),
             "timeouts": counts.get("timeout", 0),
             "no_tests": counts.get("no tests", 0), "not_checked": not_checked, "partial": bool(not_checked),
             "other": {k: v for k, v in counts.items()
@@ -290,6 +291,38 @@ def _record(module: str, stage: Path, show: int, saved: dict, saved_hashes: dict
 def _version() -> str:
     from importlib.metadata import version
     return version("mutmut")
+
+
+def survivors_digest(names: list[str]) -> str:
+    """A short digest of the survivors' names (order-free), to tell whether a run left the same survivors.
+
+    >>> survivors_digest(["b", "a"]) == survivors_digest(["a", "b"]) != survivors_digest(["a"])
+    True
+    """
+    import hashlib
+
+    return hashlib.sha256("\n".join(sorted(names)).encode()).hexdigest()[:16]
+
+
+HAND_FIELDS = ("equivalent", "left", "note")
+"""Fields of a module's record written by hand after examining its survivors (see the README)."""
+
+
+def merge_record(previous: dict, r: dict) -> dict:
+    """The module's new record: ``r`` with its run appended to the earlier ones when it was merged with them.
+
+    The hand-written fields (:data:`HAND_FIELDS`) of ``previous`` are kept when the run left the same survivors
+    (the same ``survivors_digest``: their examination still applies, as after re-running kills), and dropped
+    otherwise: the new survivors must be examined again.
+    """
+    r = dict(r)
+    this_run = r.pop("this_run")
+    merged = this_run["merged_with_earlier_runs"]
+    run = {"date": r["date"], **this_run}
+    r["runs"] = [*previous.get("runs", []), run] if merged else [run]
+    if merged and previous.get("survivors_digest") == r["survivors_digest"]:
+        r.update({k: previous[k] for k in HAND_FIELDS if k in previous})
+    return r
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -335,11 +368,7 @@ def main(argv: list[str] | None = None) -> int:
         # read the record only now: a run takes long, and the file may have changed meanwhile (a rebase
         # bringing other modules' entries); only this module's entry is replaced
         scores = json.loads(scores_file.read_text()) if scores_file.exists() else {}
-        previous = scores.get(r["module"], {})
-        r["runs"] = ([*previous.get("runs", []), {"date": r["date"], **r["this_run"]}]
-                     if r["this_run"]["merged_with_earlier_runs"] else [{"date": r["date"], **r["this_run"]}])
-        del r["this_run"]
-        scores[r["module"]] = r
+        scores[r["module"]] = merge_record(scores.get(r["module"], {}), r)
         scores_file.write_text(json.dumps(dict(sorted(scores.items())), indent=1) + "\n")
         print(f"{r['module']:40} {r['killed']:4}/{r['killed'] + r['survived']:<4} killed "
               f"score {r['score']}  (no tests {r['no_tests']}, not checked {r['not_checked']}, {r['seconds']} s)",
