@@ -116,7 +116,8 @@ rank (relative tolerance ``rtol``), ``F = n_x - r`` the instantaneous mobility.
    are finite motions), because its three ``k = 6`` slices do not converge
    (dense, and every other seed from 0 to 59 on both paths: 6).  A finite
    mobility below :attr:`FiniteResult.idle` is a failure of the slices, not a
-   result; run it again with another ``seed`` (known limitation, 2026-12-23).
+   result, and :attr:`FiniteResult.notes` says so; run it again with another
+   ``seed`` (known limitation, 2026-12-23).
    With ``k = F`` the mechanism is then followed for ``path_steps`` steps of
    length ``h`` (:func:`finite_motion`), and the rank is recorded at every
    configuration found.
