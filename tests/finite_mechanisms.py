@@ -9,6 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import scipy.sparse as sps
 
+from mobilitylab.analysis.finite._numerics import _Scaled
 from mobilitylab.analysis.finite._sparse import SparseJacobian
 from mobilitylab.core.model import Joint, Mechanism
 
@@ -87,3 +88,25 @@ def hand_jacobian(Jd: np.ndarray, owner: SimpleNamespace | None = None, *,
     n = Jm.shape[1]
     owner = owner if owner is not None else SimpleNamespace(_perm={}, _power=power)
     return SparseJacobian(lambda: (Jm, sps.csr_matrix((0, n)), Jm), Jm.shape, 0, owner)
+
+
+class TwoVariableModel(_Scaled):
+    """A stand-in for the scaled model in two variables ``x = (x0, x1)``: ``rows(x)`` gives the residual and
+    the Jacobian; every configuration it is evaluated at is kept in ``calls``.  The model's
+    ``second_derivative(w)`` (``w`` in joint units, ``q = vs * x``) is ``-g2 (w0 / vs0)^2`` for the first
+    row, the one of ``x1 - g(x0)`` with ``g''(0) = g2``, and ``extra`` for the other rows.  The linear
+    algebra (``step``, ``rank_null``, ``rank``, ``min_norm``) is the dense path's."""
+
+    def __init__(self, rows, g2=0.0, extra=(), vs=(1.0, 1.0)):
+        self.rows, self.calls = rows, []
+        self.vs = np.array(vs, float)
+
+        def second_derivative(w):
+            return np.array([-g2 * (w[0] / self.vs[0]) ** 2, *extra])
+
+        self.model = SimpleNamespace(nvars=2, second_derivative=second_derivative)
+
+    def eval(self, x):
+        self.calls.append(np.array(x, float))
+        r, J = self.rows(np.asarray(x, float))
+        return np.array(r, float), np.array(J, float)

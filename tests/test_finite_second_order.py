@@ -10,9 +10,9 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from finite_mechanisms import TwoVariableModel
 
 from mobilitylab.analysis.finite import _second_order
-from mobilitylab.analysis.finite._numerics import _Scaled
 from mobilitylab.analysis.finite._second_order import _cone_branch, _confirm_hit
 
 H, RTOL, TOL = 0.05, 1e-9, 1e-8
@@ -20,28 +20,6 @@ E0 = np.array([1.0, 0.0])
 M0 = E0[:, None]                    # the slice x0 = b
 FAILED = {"ok", "x", "residual", "distance", "path", "why"}       # the keys the search reads (why with .get)
 PASSED = {"ok", "x", "residual", "distance", "path"}
-
-
-class _Curve(_Scaled):
-    """A stand-in for the scaled model in two variables ``x = (x0, x1)``: ``rows(x)`` gives the residual and
-    the Jacobian; every configuration it is evaluated at is kept in ``calls``.  The model's
-    ``second_derivative(w)`` (``w`` in joint units, ``q = vs * x``) is ``-g2 (w0 / vs0)^2`` for the first
-    row, the one of ``x1 - g(x0)`` with ``g''(0) = g2``, and ``extra`` for the other rows.  The linear
-    algebra (``step``, ``rank_null``, ``rank``, ``min_norm``) is the dense path's."""
-
-    def __init__(self, rows, g2=0.0, extra=(), vs=(1.0, 1.0)):
-        self.rows, self.calls = rows, []
-        self.vs = np.array(vs, float)
-
-        def second_derivative(w):
-            return np.array([-g2 * (w[0] / self.vs[0]) ** 2, *extra])
-
-        self.model = SimpleNamespace(nvars=2, second_derivative=second_derivative)
-
-    def eval(self, x):
-        self.calls.append(np.array(x, float))
-        r, J = self.rows(np.asarray(x, float))
-        return np.array(r, float), np.array(J, float)
 
 
 def parabola(c, e=0.0):
@@ -60,7 +38,7 @@ def test_cone_branch_starts_each_slice_at_the_second_order_predictor_and_follows
     r = x1 - 2 x0^2 is -4, computed by the model from v in joint units (2, 0); J0 = [0, 1], so J0 u = 4 gives
     u = (0, 4) and the predictor d v + d^2 / 2 u = (d, 2 d^2) lies on the curve: (0.05, 0.005) for d = h and
     (0.025, 0.00125) for d = h / 2 are the first configurations of the two corrections."""
-    sm = _Curve(parabola(2.0), g2=4.0, vs=(2.0, 1.0))
+    sm = TwoVariableModel(parabola(2.0), g2=4.0, vs=(2.0, 1.0))
     out = _cone_branch(sm, np.array([[0.0, 1.0]]), E0, H, RTOL, TOL, 3)
     np.testing.assert_allclose(sm.calls[0], [0.05, 0.005], rtol=1e-12)
     assert _called_at(sm, [0.025, 0.00125])
@@ -78,7 +56,7 @@ def test_cone_branch_gives_up_at_once_when_the_predictor_is_beyond_four_steps():
     """x1 = 80 x0^2 - 400 x0^3: u = (0, 160), the predictor at d = 0.05 is (0.05, 0.2), at distance
     0.2062 > 4 d = 0.2 and off the curve (residual 0.2 - 0.15 = 0.05): the corrector stops there (a larger
     radius would reach (0.05, 0.15), at distance 0.158)."""
-    sm = _Curve(parabola(80.0, -400.0), g2=160.0)
+    sm = TwoVariableModel(parabola(80.0, -400.0), g2=160.0)
     out = _cone_branch(sm, np.array([[0.0, 1.0]]), E0, H, RTOL, TOL, 3)
     assert set(out) == FAILED and out["ok"] is False and out["path"] is None
     assert out["why"] == "no assembled configuration on the slice at distance 0.05"
@@ -91,7 +69,7 @@ def test_cone_branch_gives_up_at_once_when_the_predictor_is_beyond_four_steps():
 def test_cone_branch_rejects_a_configuration_found_beyond_four_steps():
     """x1 = 40 x0^2 + 960 x0^3: the predictor (0.05, 0.1) is inside 4 d = 0.2, the corrector converges to
     (0.05, 0.22), at distance 0.2256 (above 4 d, below 5 d): rejected, with its residual and distance."""
-    sm = _Curve(parabola(40.0, 960.0), g2=80.0)
+    sm = TwoVariableModel(parabola(40.0, 960.0), g2=80.0)
     out = _cone_branch(sm, np.array([[0.0, 1.0]]), E0, H, RTOL, TOL, 3)
     assert set(out) == FAILED and out["ok"] is False and out["path"] is None
     assert out["why"] == "no assembled configuration on the slice at distance 0.05"
@@ -103,7 +81,8 @@ def test_cone_branch_rejects_a_configuration_found_beyond_four_steps():
 def test_cone_branch_rejects_a_slice_where_the_corrector_stagnates_close_by():
     """A second residual row that is the constant 1e-3 (an obstruction): on the slice the corrector cannot
     lower it and stagnates at the predictor (0.05, 0.005), well inside 4 d: still no configuration."""
-    sm = _Curve(lambda x: ([x[1] - 2 * x[0] ** 2, 1e-3], [[-4 * x[0], 1.0], [0.0, 0.0]]), g2=4.0, extra=(0.0,))
+    sm = TwoVariableModel(lambda x: ([x[1] - 2 * x[0] ** 2, 1e-3], [[-4 * x[0], 1.0], [0.0, 0.0]]),
+                          g2=4.0, extra=(0.0,))
     out = _cone_branch(sm, np.array([[0.0, 1.0], [0.0, 0.0]]), E0, H, RTOL, TOL, 3)
     assert set(out) == FAILED and out["ok"] is False and out["path"] is None
     assert out["why"] == "no assembled configuration on the slice at distance 0.05"
@@ -114,8 +93,9 @@ def test_cone_branch_rejects_a_slice_where_the_corrector_stagnates_close_by():
 def isolated(s=1.0):
     """Assembled only on x1 = 2 x0^2 at x0 = 0.05 and x0 = 0.025 (a second row s (x0 - h)(x0 - h/2)); at
     those points the Jacobian has rank 2, so the continuation has no first-order motion to follow."""
-    return _Curve(lambda x: ([x[1] - 2 * x[0] ** 2, s * (x[0] - H) * (x[0] - H / 2)],
-                             [[-4 * x[0], 1.0], [s * (2 * x[0] - 1.5 * H), 0.0]]), g2=4.0, extra=(2 * s,))
+    return TwoVariableModel(lambda x: ([x[1] - 2 * x[0] ** 2, s * (x[0] - H) * (x[0] - H / 2)],
+                                       [[-4 * x[0], 1.0], [s * (2 * x[0] - 1.5 * H), 0.0]]),
+                            g2=4.0, extra=(2 * s,))
 
 
 def test_cone_branch_whose_continuation_stops_says_so_and_keeps_the_path():
@@ -134,8 +114,8 @@ def test_cone_branch_reports_a_missing_configuration_at_half_the_step():
     """Assembled at x0 = 0.05 (the row x0 - 0.05 vanishes there, with a rank-1 Jacobian once it is squared)
     but nowhere on the slice x0 = 0.025 (the row is 0.025^2 there): the second slice fails, the first one's
     configuration is kept."""
-    sm = _Curve(lambda x: ([x[1] - 2 * x[0] ** 2, (x[0] - H) ** 2], [[-4 * x[0], 1.0], [2 * (x[0] - H), 0.0]]),
-                g2=4.0, extra=(2.0,))
+    sm = TwoVariableModel(lambda x: ([x[1] - 2 * x[0] ** 2, (x[0] - H) ** 2],
+                                     [[-4 * x[0], 1.0], [2 * (x[0] - H), 0.0]]), g2=4.0, extra=(2.0,))
     out = _cone_branch(sm, np.array([[0.0, 1.0], [-2 * H, 0.0]]), E0, H, RTOL, TOL, 3)
     assert set(out) == FAILED and out["ok"] is False and out["path"] is None
     assert out["why"] == "no assembled configuration on the slice at distance 0.025"
@@ -198,7 +178,7 @@ def test_cone_branch_moves_away_by_half_a_step_per_step_judged_at_the_last_point
 def test_confirm_hit_corrects_from_the_middle_of_the_half_slice_and_confirms_the_parabola():
     """Hit (0.05, 0.005) on x1 = 2 x0^2, slice x0 = 0.05: the half slice x0 = 0.025 is corrected from
     M b / 2 = (0.025, 0) to (0.025, 0.00125), then the continuation moves away: confirmed (None)."""
-    sm = _Curve(parabola(2.0))
+    sm = TwoVariableModel(parabola(2.0))
     assert _confirm_hit(sm, np.array([0.05, 0.005]), M0, np.array([H]), H, RTOL, TOL, 3) is None
     np.testing.assert_array_equal(sm.calls[0], [0.025, 0.0])
     assert _called_at(sm, [0.025, 0.00125]) and not _called_at(sm, [H / 3, 2 * H * H / 9])
@@ -208,7 +188,7 @@ def test_confirm_hit_gives_up_when_the_half_slice_corrector_leaves_two_steps():
     """0.05 (exp(x1 / 0.05) - 1) = 5 x0: from (0.025, 0) Newton overshoots to (0.025, 0.125), at distance
     0.1275 > 2 h = 0.1, and stops there (it would have come back to x1 = 0.05 ln 3.5 = 0.063)."""
     w = H
-    sm = _Curve(lambda x: ([w * np.expm1(x[1] / w) - 5 * x[0]], [[-5.0, np.exp(x[1] / w)]]))
+    sm = TwoVariableModel(lambda x: ([w * np.expm1(x[1] / w) - 5 * x[0]], [[-5.0, np.exp(x[1] / w)]]))
     hit = np.array([H, w * np.log(6.0)])
     why = _confirm_hit(sm, hit, M0, np.array([H]), H, RTOL, TOL, 3)
     assert why == "no assembled configuration on the same slice direction at distance 0.025"
@@ -218,7 +198,7 @@ def test_confirm_hit_gives_up_when_the_half_slice_corrector_leaves_two_steps():
 
 def test_confirm_hit_rejects_a_half_slice_configuration_beyond_two_steps():
     """On the line x1 = 5 x0 the half slice meets it at (0.025, 0.125), at distance 0.1275 > 2 h = 0.1."""
-    sm = _Curve(lambda x: ([x[1] - 5 * x[0]], [[-5.0, 1.0]]))
+    sm = TwoVariableModel(lambda x: ([x[1] - 5 * x[0]], [[-5.0, 1.0]]))
     why = _confirm_hit(sm, np.array([H, 5 * H]), M0, np.array([H]), H, RTOL, TOL, 3)
     assert why == "no assembled configuration on the same slice direction at distance 0.025"
     assert _called_at(sm, [0.025, 0.125])
@@ -226,7 +206,7 @@ def test_confirm_hit_rejects_a_half_slice_configuration_beyond_two_steps():
 
 def test_confirm_hit_rejects_a_half_slice_where_the_corrector_stagnates():
     """The row x0 - 0.05 is -0.025 on the whole half slice: the corrector stagnates near (0.025, 0)."""
-    sm = _Curve(lambda x: ([x[1] - 2 * x[0] ** 2, x[0] - H], [[-4 * x[0], 1.0], [1.0, 0.0]]))
+    sm = TwoVariableModel(lambda x: ([x[1] - 2 * x[0] ** 2, x[0] - H], [[-4 * x[0], 1.0], [1.0, 0.0]]))
     why = _confirm_hit(sm, np.array([0.05, 0.005]), M0, np.array([H]), H, RTOL, TOL, 3)
     assert why == "no assembled configuration on the same slice direction at distance 0.025"
     assert all(np.linalg.norm(x) < 2 * H for x in sm.calls)

@@ -11,13 +11,11 @@ continuation (along the spins) confirmed it and the answer was 7, "singular" (th
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
+from finite_mechanisms import TwoVariableModel
 
 from mobilitylab.analysis.finite import finite_mobility
-from mobilitylab.analysis.finite._numerics import _Scaled
 from mobilitylab.analysis.finite._second_order import _confirm_hit
 from mobilitylab.mechanisms.catalogue import build
 
@@ -55,18 +53,6 @@ def test_a_count_below_the_idle_freedoms_says_that_the_slices_failed(six_rod):
     assert not any("idle freedom" in n for n in r0.notes)
 
 
-class _Rows(_Scaled):
-    """Two variables; ``rows(x)`` gives the residual and the Jacobian (the dense path's linear algebra)."""
-
-    def __init__(self, rows):
-        self.rows, self.vs = rows, np.ones(2)
-        self.model = SimpleNamespace(nvars=2)
-
-    def eval(self, x):
-        r, J = self.rows(np.asarray(x, float))
-        return np.array(r, float), np.array(J, float)
-
-
 H, RTOL, TOL = 0.05, 1e-9, 1e-8
 
 
@@ -74,7 +60,7 @@ def test_confirm_hit_rejects_a_point_slice_next_to_a_line_with_a_small_obstructi
     """Residual 1e-3 x1^2: assembled on the line x1 = 0 only (dimension 1).  The point slice x = (0.05,
     0.002) (k = 2) has the residual 4e-9 < 1e-8, so does the half slice, and the continuation runs along the
     line; but the Jacobian (0, 4e-6) has rank 1: one first-order motion, fewer than 2."""
-    sm = _Rows(lambda x: ([1e-3 * x[1] ** 2], [[0.0, 2e-3 * x[1]]]))
+    sm = TwoVariableModel(lambda x: ([1e-3 * x[1] ** 2], [[0.0, 2e-3 * x[1]]]))
     hit = np.array([H, 0.002])
     why = _confirm_hit(sm, hit, np.eye(2), hit, H, RTOL, TOL, 3)
     assert why == "the loop Jacobian at it has 1 first-order motion(s), fewer than the dimension 2 tested"
@@ -83,7 +69,7 @@ def test_confirm_hit_rejects_a_point_slice_next_to_a_line_with_a_small_obstructi
 def test_confirm_hit_accepts_a_point_slice_where_every_direction_is_a_motion():
     """Residual identically 0 (every configuration assembled, dimension 2): Jacobian rank 0, two
     first-order motions for k = 2: confirmed."""
-    sm = _Rows(lambda x: ([0.0], [[0.0, 0.0]]))
+    sm = TwoVariableModel(lambda x: ([0.0], [[0.0, 0.0]]))
     hit = np.array([H, 0.002])
     assert _confirm_hit(sm, hit, np.eye(2), hit, H, RTOL, TOL, 3) is None
 
@@ -94,7 +80,7 @@ def test_confirm_hit_takes_the_rank_at_the_hit_not_along_the_continuation():
     (x2 - 0.1, x1) = (-0.05, 0): rank 1, one first-order motion, fewer than 2.  The continuation along the
     line reaches the crossing, where the Jacobian vanishes (two first-order motions): the rank that decides
     is the hit's own."""
-    sm = _Rows(lambda x: ([x[0] * (x[1] - 0.1)], [[x[1] - 0.1, x[0]]]))
+    sm = TwoVariableModel(lambda x: ([x[0] * (x[1] - 0.1)], [[x[1] - 0.1, x[0]]]))
     hit = np.array([0.0, H])
     why = _confirm_hit(sm, hit, np.eye(2), hit, H, RTOL, TOL, 3)
     assert why == "the loop Jacobian at it has 1 first-order motion(s), fewer than the dimension 2 tested"
