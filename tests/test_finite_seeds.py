@@ -45,8 +45,9 @@ def test_a_count_below_the_idle_freedoms_says_that_the_slices_failed(six_rod):
     r = finite_mobility(six_rod, seed=13, method="sparse")
     assert (r.mobility, r.idle, r.verdict) == (5, 6, "shaky")
     assert not any(s["found"] for s in r.slices if s["k"] == 6)
-    assert ("finite mobility 5 is below the 6 idle freedom(s), which are finite motions: no slice of dimension 6 "
-            "met a confirmed configuration, a failure of the slices, not a result (run again with another seed)"
+    assert ("finite mobility 5 is below the 6 idle freedom(s): no slice of dimension 6 met a confirmed configuration; "
+            "an idle freedom of lower pairs (every joint type but U and slot) is a finite motion, so unless a U or "
+            "slot joint carries one this is a failure of the slices, not a result (run again with another seed)"
             in r.notes)
     r0 = finite_mobility(six_rod, seed=0, method="sparse")
     assert (r0.mobility, r0.idle) == (6, 6)

@@ -112,11 +112,11 @@ rank (relative tolerance ``rtol``), ``F = n_x - r`` the instantaneous mobility.
    continuation along the spins; there the rank is 30 (6 first-order motions),
    29 at ``x = 0``.  Slices that do not converge can also make the count too
    small, and nothing here corrects that: on the same mechanism the sparse
-   path with ``seed=13`` answers 5, one fewer than its six idle spins (which
-   are finite motions), because its three ``k = 6`` slices do not converge
+   path with ``seed=13`` answers 5, one fewer than its six idle spins (finite
+   motions: the rods end in balls), because its three ``k = 6`` slices do not converge
    (dense, and every other seed from 0 to 59 on both paths: 6).  A finite
-   mobility below :attr:`FiniteResult.idle` is a failure of the slices, not a
-   result, and :attr:`FiniteResult.notes` says so; run it again with another
+   mobility below :attr:`FiniteResult.idle` (of lower pairs) is a failure of
+   the slices, not a result, and :attr:`FiniteResult.notes` says so; run it again with another
    ``seed`` (known limitation, 2026-12-23).
    With ``k = F`` the mechanism is then followed for ``path_steps`` steps of
    length ``h`` (:func:`finite_motion`), and the rank is recorded at every
@@ -196,7 +196,11 @@ Verdicts (:attr:`FiniteResult.verdict`): one vocabulary
 ---------------------------------------------------------
 Idle freedoms (``idle``, :func:`~mobilitylab.analysis.instantaneous.instantaneous_mobility`:
 a body or a chain of bodies that moves alone, such as a rod spinning between
-two balls) are real finite motions that move nothing else; every verdict is
+two balls) are real finite motions that move nothing else when lower pairs
+carry them (the group turns or slides by ``exp(t xi)`` for a twist ``xi`` of
+every joint that ties it to the rest, and each of these joint types is a group
+of motions; U and slot joints are not, so an idle freedom through one of them
+may be first order only); every verdict is
 about the mobility *without* them, ``F' = F - idle`` (instantaneous) and
 ``f' = finite - idle`` (finite), and both numbers are reported
 (:attr:`FiniteResult.mobility` with the idle freedoms,

@@ -487,9 +487,10 @@ class _Search:
                 out.notes.append(f"continuation stopped after {len(xs) - 1} steps: {stopped}")
         out.mobility, out.path_ranks = finite, ranks
         if finite < idle:
-            out.notes.append(f"finite mobility {finite} is below the {idle} idle freedom(s), which are finite "
-                             f"motions: no slice of dimension {finite + 1} met a confirmed configuration, a failure "
-                             f"of the slices, not a result (run again with another seed)")
+            out.notes.append(f"finite mobility {finite} is below the {idle} idle freedom(s): no slice of dimension "
+                             f"{finite + 1} met a confirmed configuration; an idle freedom of lower pairs (every "
+                             f"joint type but U and slot) is a finite motion, so unless a U or slot joint carries "
+                             f"one this is a failure of the slices, not a result (run again with another seed)")
         out.verdict = _verdict(finite, self.F, ranks, self.r0, idle)
         if finite == 0:
             what = ("second-order rigidity: the tangent-cone search found no second-order flex" if self.cone_empty else
